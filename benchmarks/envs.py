@@ -1,0 +1,166 @@
+"""Environment throughput: troupe_envs beside the anchor packages, side by side.
+
+For every registered task this plays random legal actions in one process
+(episode resets inside the timed loop) and prints steps/s for ours and, when
+the anchor package is installed (``lbforaging`` for LBF), for the anchor driven
+through its own list API, with the ratio ours/anchor.  Ours and the anchor are
+timed in alternation, several rounds each, so machine load hits both alike;
+the table reports the median round.
+
+    make bench                       # creates .venv-bench with the anchors
+    python benchmarks/envs.py --tasks 'lbf/.*' --seconds 1 --repeats 5
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+import troupe_envs
+
+
+class Sampler:
+    """Uniform random (masked) discrete actions from pre-drawn blocks, ~1 us each."""
+
+    def __init__(self, seed: int) -> None:
+        self.rng = np.random.default_rng(seed)
+        self.block = self.rng.integers(0, 2**31 - 1, size=1 << 16)
+        self.i = 0
+        self.legal: dict[bytes, np.ndarray] = {}
+
+    def __call__(self, n: int, mask: np.ndarray | None = None) -> int:
+        if self.i >= len(self.block):
+            self.block = self.rng.integers(0, 2**31 - 1, size=1 << 16)
+            self.i = 0
+        r = int(self.block[self.i])
+        self.i += 1
+        if mask is None:
+            return r % n
+        key = mask.tobytes()
+        legal = self.legal.get(key)
+        if legal is None:
+            legal = self.legal[key] = np.flatnonzero(mask).tolist()
+        return legal[r % len(legal)]
+
+
+def time_ours(task_id: str, seconds: float) -> float:
+    env = troupe_envs.make(task_id)
+    sample = Sampler(0)
+    n_actions = {a: int(env.action_space(a).n) for a in env.possible_agents}
+    infos = env.reset(seed=0)[1]
+    steps = 0
+    t0 = time.perf_counter()
+    deadline = t0 + seconds
+    while True:
+        for _ in range(64):
+            actions = {a: sample(n_actions[a], infos[a]["action_mask"]) for a in env.agents}
+            infos = env.step(actions)[4]
+            steps += 1
+            if not env.agents:
+                infos = env.reset()[1]
+        now = time.perf_counter()
+        if now >= deadline:
+            return steps / (now - t0)
+
+
+def _lbforaging_factory(task_id: str) -> Callable[[], object] | None:
+    try:
+        from lbforaging.foraging import ForagingEnv
+    except ImportError:
+        return None
+    p = troupe_envs.spec(task_id).kwargs
+    size = p["field_size"]
+
+    def build():
+        return ForagingEnv(
+            players=p["players"],
+            min_player_level=1,
+            max_player_level=2,
+            min_food_level=1,
+            max_food_level=None,
+            field_size=(size, size),
+            max_num_food=p["max_num_food"],
+            sight=p["sight"],
+            max_episode_steps=p["max_cycles"],
+            force_coop=p["force_coop"],
+            grid_observation=False,
+            penalty=0.0,
+        )
+
+    return build
+
+
+ANCHORS = {"lbf": ("lbforaging", _lbforaging_factory)}
+
+
+def time_anchor(build: Callable[[], object], seconds: float) -> float:
+    """The anchor through its own gym API (tuple actions), no PettingZoo shim."""
+    env = build()
+    n = len(env.action_space)
+    sizes = [int(s.n) for s in env.action_space]
+    sample = Sampler(0)
+    env.reset(seed=0)
+    steps = 0
+    t0 = time.perf_counter()
+    deadline = t0 + seconds
+    while True:
+        for _ in range(64):
+            _, _, done, truncated, _ = env.step(tuple(sample(sizes[i]) for i in range(n)))
+            steps += 1
+            if done or truncated:
+                env.reset()
+        now = time.perf_counter()
+        if now >= deadline:
+            return steps / (now - t0)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tasks", default=".*", help="regex over task ids")
+    parser.add_argument("--seconds", type=float, default=1.0, help="length of one timed round")
+    parser.add_argument("--repeats", type=int, default=5, help="rounds per implementation")
+    parser.add_argument("--json", help="also write the rows to this JSON file")
+    args = parser.parse_args(argv)
+
+    rows = []
+    columns = (f"{'task':28s}", f"{'ours steps/s':>12s}", f"{'anchor':>11s}", f"{'anchor steps/s':>14s}", "ours/anchor")
+    header = "| " + " | ".join(columns) + " |"
+    print(header)
+    print("|" + "|".join("-" * (len(c)) for c in header.split("|")[1:-1]) + "|")
+    for task_id in troupe_envs.tasks():
+        if not re.fullmatch(args.tasks, task_id):
+            continue
+        family = troupe_envs.spec(task_id).family
+        anchor_name, factory = ANCHORS.get(family, (None, lambda _t: None))
+        build = factory(task_id) if anchor_name else None
+        time_ours(task_id, 0.2)  # warm-up
+        if build is not None:
+            time_anchor(build, 0.2)
+        ours, anchor = [], []
+        for _ in range(args.repeats):
+            ours.append(time_ours(task_id, args.seconds))
+            if build is not None:
+                anchor.append(time_anchor(build, args.seconds))
+        row = {"task": task_id, "ours_sps": statistics.median(ours)}
+        if anchor:
+            row.update(anchor=anchor_name, anchor_sps=statistics.median(anchor))
+            row["ratio"] = row["ours_sps"] / row["anchor_sps"]
+            tail = f"{anchor_name:>11s} | {row['anchor_sps']:14,.0f} | {row['ratio']:10.1f}x"
+        else:
+            missing = anchor_name or "none"
+            tail = f"{missing + ' (missing)' if anchor_name else missing:>11s} | {'-':>14s} | {'-':>11s}"
+        print(f"| {task_id:28s} | {row['ours_sps']:12,.0f} | {tail} |", flush=True)
+        rows.append(row)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(rows, fh, indent=2)
+
+
+if __name__ == "__main__":
+    main()

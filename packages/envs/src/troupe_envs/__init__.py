@@ -1,0 +1,26 @@
+"""troupe-envs: the multi-agent tasks of Papoudakis et al. as PettingZoo environments.
+
+>>> import troupe_envs
+>>> env = troupe_envs.make("lbf/8x8-2p-3f-v0")
+>>> obs, infos = env.reset(seed=0)
+"""
+
+from troupe_envs import lbf_v0
+from troupe_envs.lbf.tasks import register_lbf_tasks
+from troupe_envs.registry import TaskSpec, UnknownTaskError, make, make_aec, register, spec, tasks
+
+__version__ = "0.1.0"
+
+register_lbf_tasks()
+
+__all__ = [
+    "TaskSpec",
+    "UnknownTaskError",
+    "__version__",
+    "lbf_v0",
+    "make",
+    "make_aec",
+    "register",
+    "spec",
+    "tasks",
+]

@@ -1,0 +1,168 @@
+"""Level-Based Foraging as a PettingZoo ``ParallelEnv``.
+
+| | |
+|---|---|
+| Import | `from troupe_envs import lbf_v0` or `troupe_envs.make("lbf/8x8-2p-3f-v0")` |
+| Agents | `agent_0` ... `agent_{players-1}` |
+| Actions | `Discrete(6)`: 0 NONE, 1 NORTH, 2 SOUTH, 3 WEST, 4 EAST, 5 LOAD |
+| Observations | `Box` of `3*max_num_food + 3*players` floats (or `(3, 2*sight+1, 2*sight+1)` grids) |
+| State | `Box` of `3*max_num_food + 3*players` floats (absolute positions and levels) |
+| Action mask | `infos[agent]["action_mask"]`, int8 |
+
+Agents with levels walk a grid and pick up food whose level is at most the
+sum of the levels of the agents loading it together.  An episode terminates
+when all food is collected and is truncated at ``max_cycles`` steps.  See the
+package README for the rules, every parameter and the differences to the
+original ``lbforaging`` package.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import logger, spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+
+from troupe_envs._utils.actions import discrete_actions
+from troupe_envs._utils.viewer import Viewer
+from troupe_envs.lbf import observations
+from troupe_envs.lbf.config import LBFConfig
+from troupe_envs.lbf.game import ForagingGame
+from troupe_envs.lbf.rendering import render_ansi, render_rgb
+
+
+class LBFEnv(ParallelEnv):
+    """Level-Based Foraging; build it with :func:`troupe_envs.lbf_v0.parallel_env`."""
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "name": "lbf_v0",
+        "render_modes": ["human", "rgb_array", "ansi"],
+        "render_fps": 5,
+        "is_parallelizable": True,
+    }
+
+    def __init__(self, config: LBFConfig, render_mode: str | None = None, task_id: str | None = None) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']} or None")
+        self.config = config
+        self.render_mode = render_mode
+        self.task_id = task_id
+        self.possible_agents = [f"agent_{i}" for i in range(config.players)]
+        self.agents: list[str] = []
+        self.observation_spaces = {a: observations.observation_space(config) for a in self.possible_agents}
+        self.action_spaces = {a: spaces.Discrete(6) for a in self.possible_agents}
+        self.state_space = observations.state_space(config)
+        self.max_cycles = config.max_cycles
+        self._game = ForagingGame(config)
+        self._observe = observations.ObservationBuilder(config)
+        self._rng: np.random.Generator | None = None
+        self.np_random_seed: int | None = None
+        self._started = False
+        self._viewer: Viewer | None = None
+
+    # ------------------------------------------------------------- PettingZoo
+    def observation_space(self, agent: str) -> spaces.Box:
+        return self.observation_spaces[self._check_agent(agent)]
+
+    def action_space(self, agent: str) -> spaces.Discrete:
+        return self.action_spaces[self._check_agent(agent)]
+
+    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is not None or self._rng is None:
+            self._rng, self.np_random_seed = seeding.np_random(seed)
+        self._game.reset(self._rng)
+        self._started = True
+        self.agents = self.possible_agents[:]
+        obs = dict(zip(self.possible_agents, self._observe(self._game), strict=True))
+        if self.render_mode == "human":
+            self.render()
+        return obs, self._infos()
+
+    def step(self, actions: dict[str, Any]):
+        if not self.agents:
+            raise RuntimeError(
+                "step() called before reset()" if not self._started else "the episode is over; call reset() first"
+            )
+        game = self._game
+        rewards = game.step(discrete_actions(actions, self.agents, 6))
+        agents = self.possible_agents
+        terminated = not game.food_cells
+        truncated = not terminated and game.current_step >= self.max_cycles
+        if terminated or truncated:
+            self.agents = []
+        obs = dict(zip(agents, self._observe(game)))
+        if self.render_mode == "human":
+            self.render()
+        masks = observations.MASKS
+        infos = {a: {"action_mask": masks[bits].copy()} for a, bits in zip(agents, game.valid)}
+        return (
+            obs,
+            dict(zip(agents, rewards)),
+            dict.fromkeys(agents, terminated),
+            dict.fromkeys(agents, truncated),
+            infos,
+        )
+
+    def state(self) -> np.ndarray:
+        self._require_reset("state()")
+        return observations.global_state(self._game)
+
+    def render(self) -> np.ndarray | str | None:
+        if self.render_mode is None:
+            logger.warn('render() was called without a render_mode; pass render_mode="rgb_array" (or "human", "ansi")')
+            return None
+        self._require_reset("render()")
+        if self.render_mode == "ansi":
+            return render_ansi(self._game, self.max_cycles)
+        frame = render_rgb(self._game, self._observe.sight, self._observe.full_view)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._viewer is None:
+            self._viewer = Viewer(self.task_id or "Level-Based Foraging")
+        self._viewer.show(frame, self.metadata["render_fps"])
+        return None
+
+    def close(self) -> None:
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+
+    # ---------------------------------------------------------------- helpers
+    def _infos(self) -> dict[str, dict[str, np.ndarray]]:
+        masks = observations.MASKS
+        return {a: {"action_mask": masks[bits].copy()} for a, bits in zip(self.possible_agents, self._game.valid)}
+
+    def _check_agent(self, agent: str) -> str:
+        if agent not in self.action_spaces:
+            raise ValueError(f"unknown agent {agent!r}; this env's agents are {self.possible_agents}")
+        return agent
+
+    def _require_reset(self, what: str) -> None:
+        if not self._started:
+            raise RuntimeError(f"{what} needs a game: call reset() first")
+
+    @property
+    def game(self) -> ForagingGame:
+        """The underlying game state (positions, levels, field), for tests and tools."""
+        return self._game
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_viewer"] = None
+        return state
+
+    def __repr__(self) -> str:
+        defaults = LBFConfig()
+        changed = {
+            name: getattr(self.config, name)
+            for name in LBFConfig.parameter_names()
+            if getattr(self.config, name) != getattr(defaults, name)
+        }
+        params = ", ".join(f"{k}={v!r}" for k, v in changed.items())
+        head = f"{self.task_id}: " if self.task_id else ""
+        return f"<LBFEnv {head}{params or 'defaults'}>"
+
+    def __str__(self) -> str:
+        return repr(self)
