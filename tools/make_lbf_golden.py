@@ -11,6 +11,7 @@ same seed -> same start, same actions -> same observations and rewards.
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 import numpy as np
@@ -76,7 +77,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("packages/envs/tests/data/lbf_golden.npz"))
     args = parser.parse_args()
-    arrays = {}
+    arrays = {"cases": np.array(json.dumps({"cases": CASES, "seeds": list(SEEDS)}))}
     for key, kwargs in CASES.items():
         for seed in SEEDS:
             for name, value in record(kwargs, seed).items():

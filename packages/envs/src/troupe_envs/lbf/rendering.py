@@ -46,7 +46,7 @@ def render_rgb(game: ForagingGame, sight: int, full_view: bool) -> np.ndarray:
         img[:] = np.clip(img.astype(np.float32) + tint, 0, 255).astype(np.uint8)
     img[::CELL, :] = GRID
     img[:, ::CELL] = GRID
-    scale = max(CELL // 14, 1)
+    scale = max(CELL // 12, 1)
     for cell in game.food_cells:
         r, c = divmod(cell, cols)
         pad = CELL // 6

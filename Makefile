@@ -1,0 +1,56 @@
+# Troupe monorepo tasks.  `make demo` and `make test` work on a fresh machine:
+# each creates .venv, installs what it needs and runs.
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+BENCH_VENV := .venv-bench
+PIP_FLAGS := --disable-pip-version-check --quiet
+
+.PHONY: demo test test-fast lint format bench golden clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+
+# the packages and their run-time extras
+$(VENV)/.installed-run: $(BIN)/python packages/envs/pyproject.toml
+	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render]"
+	touch $@
+
+# plus the test extras and dev tools
+$(VENV)/.installed-test: $(VENV)/.installed-run pyproject.toml
+	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render,test]" "ruff>=0.6" "pytest-xdist>=3"
+	touch $@
+
+demo: $(VENV)/.installed-run
+	$(BIN)/python examples/demo.py
+
+test: $(VENV)/.installed-test
+	$(BIN)/python -m pytest -n 2
+
+test-fast: $(VENV)/.installed-test
+	$(BIN)/python -m pytest -n 2 -m "not slow"
+
+lint: $(VENV)/.installed-test
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+format: $(VENV)/.installed-test
+	$(BIN)/ruff format .
+	$(BIN)/ruff check --fix .
+
+# benchmarks run in their own environment, beside the anchor packages
+$(BENCH_VENV)/.installed: packages/envs/pyproject.toml
+	$(PYTHON) -m venv $(BENCH_VENV)
+	$(BENCH_VENV)/bin/pip install $(PIP_FLAGS) -e packages/envs "lbforaging==2.0.0"
+	touch $@
+
+bench: $(BENCH_VENV)/.installed
+	$(BENCH_VENV)/bin/python benchmarks/envs.py
+
+# re-record the reference trajectories of the original lbforaging
+golden: $(BENCH_VENV)/.installed
+	$(BENCH_VENV)/bin/python tools/make_lbf_golden.py
+
+clean:
+	rm -rf $(VENV) $(BENCH_VENV) out .pytest_cache .hypothesis

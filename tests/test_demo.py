@@ -1,0 +1,31 @@
+"""The main job of ``make demo`` runs end to end and writes a frame per task."""
+
+import importlib.util
+from pathlib import Path
+
+import troupe_envs
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def load(path: Path):
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_demo_plays_every_task_and_writes_frames(tmp_path, capsys):
+    load(ROOT / "examples" / "demo.py").main(["--seconds", "0.02", "--out", str(tmp_path)])
+    table = capsys.readouterr().out
+    for task_id in troupe_envs.tasks():
+        assert f"| {task_id} |" in table
+        frame = tmp_path / f"{task_id.replace('/', '_')}.png"
+        assert frame.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_benchmark_runs_without_the_anchor(capsys):
+    load(ROOT / "benchmarks" / "envs.py").main(["--tasks", "lbf/8x8-2p-3f-v0", "--seconds", "0.05", "--repeats", "1"])
+    line = next(x for x in capsys.readouterr().out.splitlines() if "lbf/8x8-2p-3f-v0" in x)
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert float(cells[1].replace(",", "")) > 0
