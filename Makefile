@@ -42,15 +42,16 @@ format: $(VENV)/.installed-test
 # benchmarks run in their own environment, beside the anchor packages
 $(BENCH_VENV)/.installed: packages/envs/pyproject.toml
 	$(PYTHON) -m venv $(BENCH_VENV)
-	$(BENCH_VENV)/bin/pip install $(PIP_FLAGS) -e packages/envs "lbforaging==2.0.0"
+	$(BENCH_VENV)/bin/pip install $(PIP_FLAGS) -e packages/envs "lbforaging==2.0.0" "mpe2==1.1.1"
 	touch $@
 
 bench: $(BENCH_VENV)/.installed
 	$(BENCH_VENV)/bin/python benchmarks/envs.py
 
-# re-record the reference trajectories of the original lbforaging
+# re-record the reference data of the anchors (lbforaging trajectories, mpe2 states)
 golden: $(BENCH_VENV)/.installed
 	$(BENCH_VENV)/bin/python tools/make_lbf_golden.py
+	$(BENCH_VENV)/bin/python tools/make_mpe_golden.py
 
 clean:
 	rm -rf $(VENV) $(BENCH_VENV) out .pytest_cache .hypothesis

@@ -50,7 +50,11 @@ class Sampler:
 
 
 def time_ours(task_id: str, seconds: float) -> float:
-    env = troupe_envs.make(task_id)
+    return time_parallel(troupe_envs.make(task_id), seconds)
+
+
+def time_parallel(env, seconds: float) -> float:
+    """Any PettingZoo ParallelEnv with discrete actions (masks taken from infos when present)."""
     sample = Sampler(0)
     n_actions = {a: int(env.action_space(a).n) for a in env.possible_agents}
     infos = env.reset(seed=0)[1]
@@ -59,7 +63,7 @@ def time_ours(task_id: str, seconds: float) -> float:
     deadline = t0 + seconds
     while True:
         for _ in range(64):
-            actions = {a: sample(n_actions[a], infos[a]["action_mask"]) for a in env.agents}
+            actions = {a: sample(n_actions[a], infos[a].get("action_mask")) for a in env.agents}
             infos = env.step(actions)[4]
             steps += 1
             if not env.agents:
@@ -96,12 +100,35 @@ def _lbforaging_factory(task_id: str) -> Callable[[], object] | None:
     return build
 
 
-ANCHORS = {"lbf": ("lbforaging", _lbforaging_factory)}
+def _mpe2_factory(task_id: str) -> Callable[[], object] | None:
+    try:
+        import mpe2
+    except ImportError:
+        return None
+    module = {
+        "mpe/speaker-listener-v0": "simple_speaker_listener_v4",
+        "mpe/spread-v0": "simple_spread_v3",
+        "mpe/adversary-v0": "simple_adversary_v3",
+        "mpe/predator-prey-v0": "simple_tag_v3",
+    }.get(task_id)
+    if module is None:
+        return None
+    import importlib
+
+    maker = importlib.import_module(f"mpe2.{module}").parallel_env
+    del mpe2
+    return lambda: maker(max_cycles=25)
 
 
-def time_anchor(build: Callable[[], object], seconds: float) -> float:
-    """The anchor through its own gym API (tuple actions), no PettingZoo shim."""
+ANCHORS = {"lbf": ("lbforaging", _lbforaging_factory), "mpe": ("mpe2", _mpe2_factory)}
+PARALLEL_ANCHORS = {"mpe2"}  # PettingZoo-native anchors, timed through the same loop as ours
+
+
+def time_anchor(name: str, build: Callable[[], object], seconds: float) -> float:
+    """The anchor through its own API: PettingZoo for mpe2, gym tuples (no shim) for the others."""
     env = build()
+    if name in PARALLEL_ANCHORS:
+        return time_parallel(env, seconds)
     n = len(env.action_space)
     sizes = [int(s.n) for s in env.action_space]
     sample = Sampler(0)
@@ -141,12 +168,12 @@ def main(argv: list[str] | None = None) -> None:
         build = factory(task_id) if anchor_name else None
         time_ours(task_id, 0.2)  # warm-up
         if build is not None:
-            time_anchor(build, 0.2)
+            time_anchor(anchor_name, build, 0.2)
         ours, anchor = [], []
         for _ in range(args.repeats):
             ours.append(time_ours(task_id, args.seconds))
             if build is not None:
-                anchor.append(time_anchor(build, args.seconds))
+                anchor.append(time_anchor(anchor_name, build, args.seconds))
         row = {"task": task_id, "ours_sps": statistics.median(ours)}
         if anchor:
             row.update(anchor=anchor_name, anchor_sps=statistics.median(anchor))

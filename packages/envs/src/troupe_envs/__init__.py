@@ -5,13 +5,21 @@
 >>> obs, infos = env.reset(seed=0)
 """
 
-from troupe_envs import lbf_v0
+from troupe_envs import (
+    lbf_v0,
+    mpe_adversary_v0,
+    mpe_predator_prey_v0,
+    mpe_speaker_listener_v0,
+    mpe_spread_v0,
+)
 from troupe_envs.lbf.tasks import register_lbf_tasks
+from troupe_envs.mpe.tasks import register_mpe_tasks
 from troupe_envs.registry import TaskSpec, UnknownTaskError, make, make_aec, register, spec, tasks
 
 __version__ = "0.1.0"
 
 register_lbf_tasks()
+register_mpe_tasks()
 
 __all__ = [
     "TaskSpec",
@@ -20,6 +28,10 @@ __all__ = [
     "lbf_v0",
     "make",
     "make_aec",
+    "mpe_adversary_v0",
+    "mpe_predator_prey_v0",
+    "mpe_speaker_listener_v0",
+    "mpe_spread_v0",
     "register",
     "spec",
     "tasks",

@@ -1,0 +1,63 @@
+"""Physical deception (``simple_adversary``): good agents hide the goal from an adversary.
+
+One adversary (``adversary_0``) and N good agents (``agent_*``); N landmarks,
+one of them the goal.  Good agents observe ``[goal - pos, landmark_l - pos
+(each), other - pos (each other agent)]`` (10 values for N = 2), the adversary
+``[landmark_l - pos, other - pos]`` (8).  Rewards (the original's shaped ones):
+good agents ``-min_good |good - goal| + |adversary - goal|``, the adversary
+``-|adversary - goal|``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, Scenario
+from troupe_envs.mpe.world import World
+
+ADVERSARY_COLOR = (0.85, 0.35, 0.35)
+GOOD_COLOR = (0.35, 0.35, 0.85)
+GOAL_COLOR = (0.15, 0.65, 0.15)
+
+
+class Adversary(Scenario):
+    name = "adversary"
+    dim_c = 2
+
+    def __init__(self, n_good: int = 2) -> None:
+        if n_good < 1:
+            raise ValueError(f"adversary needs n_good >= 1, got {n_good}")
+        good = [AgentSpec(f"agent_{i}", size=0.15, color=GOOD_COLOR) for i in range(n_good)]
+        self.agents = (AgentSpec("adversary_0", size=0.15, color=ADVERSARY_COLOR), *good)
+        self.landmarks = tuple(LandmarkSpec(size=0.08, color=(0.15, 0.15, 0.15)) for _ in range(n_good))
+        self.goal = 0
+        self._good = slice(1, n_good + 1)
+
+    def reset(self, rng: np.random.Generator, world: World) -> None:
+        self.goal = int(rng.integers(len(self.landmarks)))
+        world.pos[:] = rng.uniform(-1.0, 1.0, (world.n_entities, 2))
+
+    def observation_indices(self, layout: Layout) -> list[np.ndarray]:
+        goal = self.landmark_ids[self.goal]
+        out = []
+        for i in range(self.n_agents):
+            idx = [] if i == 0 else layout.rel(i, goal)
+            for lm in self.landmark_ids:
+                idx += layout.rel(i, lm)
+            for j in range(self.n_agents):
+                if j != i:
+                    idx += layout.rel(i, j)
+            out.append(np.array(idx))
+        return out
+
+    def rewards(self, world: World) -> np.ndarray:
+        to_goal = world.dist[: self.n_agents, self.landmark_ids[self.goal]]
+        good = -to_goal[self._good].min() + to_goal[0]
+        rewards = np.full(self.n_agents, good)
+        rewards[0] = -to_goal[0]
+        return rewards
+
+    def entity_colors(self) -> list[tuple[float, float, float]]:
+        colors = super().entity_colors()
+        colors[self.landmark_ids[self.goal]] = GOAL_COLOR
+        return colors

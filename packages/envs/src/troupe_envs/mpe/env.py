@@ -1,0 +1,335 @@
+"""A particle scenario as a PettingZoo ``ParallelEnv``.
+
+| | |
+|---|---|
+| Import | `troupe_envs.make("mpe/spread-v0")`, or `from troupe_envs import mpe_spread_v0` |
+| Actions | `Discrete(5)`: 0 none, 1 -x, 2 +x, 3 -y, 4 +y (speaker: `Discrete(3)`); `Box(0, 1)` if continuous |
+| Observations | `Box(-inf, inf)` float32 vectors (layout in each scenario's docstring) |
+| State | the learning agents' observations, concatenated |
+| Episode | truncated after `max_cycles` (25) steps; never terminates |
+
+``opponent_policy={"adversary_0": fn}`` hands agents to fixed policies: each
+``fn(observation) -> action`` is called inside ``step()`` with that agent's
+observation, and the agent no longer appears in ``possible_agents``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import logger, spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+
+from troupe_envs._utils.actions import discrete_actions
+from troupe_envs._utils.viewer import Viewer
+from troupe_envs.mpe.rendering import render_rgb
+from troupe_envs.mpe.scenario import Layout, Scenario
+
+# Discrete move i -> unit force direction, as the original's integer actions.
+MOVES = np.array([[0.0, 0.0], [-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]])
+Policy = Callable[[np.ndarray], Any]
+
+
+class MPEEnv(ParallelEnv):
+    """A Multi-Agent Particle Environment scenario; build one with ``troupe_envs.make``."""
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "name": "mpe_v0",
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 10,
+        "is_parallelizable": True,
+    }
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        max_cycles: int = 25,
+        continuous_actions: bool = False,
+        opponent_policy: Mapping[str, Policy] | None = None,
+        render_mode: str | None = None,
+        task_id: str | None = None,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']} or None")
+        if not isinstance(max_cycles, int) or max_cycles < 1:
+            raise ValueError(f"max_cycles must be an int >= 1, got {max_cycles!r}")
+        self.scenario = scenario
+        self.metadata = {**self.metadata, "name": f"mpe_{scenario.name}_v0"}
+        self.max_cycles = max_cycles
+        self.continuous_actions = continuous_actions
+        self.render_mode = render_mode
+        self.task_id = task_id
+        names = [a.name for a in scenario.agents]
+        opponents = dict(opponent_policy or {})
+        unknown = [k for k in opponents if k not in names]
+        if unknown:
+            raise ValueError(f"opponent_policy names unknown agents {unknown}; this scenario's agents are {names}")
+        for name, policy in opponents.items():
+            if not callable(policy):
+                raise ValueError(f"opponent_policy[{name!r}] must be a callable from observation to action")
+        if len(opponents) == len(names):
+            raise ValueError("opponent_policy cannot take every agent; leave at least one to learn")
+        self._opponents = [(names.index(k), k, p) for k, p in opponents.items()]
+        self._learners = np.array([i for i, n in enumerate(names) if n not in opponents])
+        self.possible_agents = [names[i] for i in self._learners]
+        self.agents: list[str] = []
+
+        self.world = scenario.make_world()
+        self._layout = Layout(self.world.n_entities, scenario.n_agents, scenario.dim_c)
+        self._colours = np.array([lm.color for lm in scenario.landmarks], dtype=np.float64).ravel()
+        self._speaks = np.array([a.utterances > 0 for a in scenario.agents])
+        self._speaker_ids = np.flatnonzero(self._speaks).tolist()
+        self._symbols = np.eye(scenario.dim_c)
+        self._all_agents = np.arange(scenario.n_agents)
+        self._n_actions = [a.utterances if a.utterances else 5 for a in scenario.agents]
+        # per agent, the force of each discrete action (zero for speakers)
+        accel = np.array([a.accel if a.movable else 0.0 for a in scenario.agents])
+        self._force_table = MOVES[None, :, :] * accel[:, None, None]
+        self._accel = accel
+
+        self.world.pos[:] = 0.0
+        self._index = scenario.observation_indices(self._layout)
+        sizes = [len(ix) for ix in self._index]
+        all_obs_spaces = [spaces.Box(-np.inf, np.inf, (d,), np.float32) for d in sizes]
+        if continuous_actions:
+            all_action_spaces = [spaces.Box(0.0, 1.0, (n,), np.float32) for n in self._n_actions]
+        else:
+            all_action_spaces = [spaces.Discrete(n) for n in self._n_actions]
+        self._all_action_spaces = all_action_spaces
+        self.observation_spaces = {names[i]: all_obs_spaces[i] for i in self._learners}
+        self.action_spaces = {names[i]: all_action_spaces[i] for i in self._learners}
+        state_size = sum(sizes[i] for i in self._learners)
+        self.state_space = spaces.Box(-np.inf, np.inf, (state_size,), np.float32)
+        self._uniform_discrete = not continuous_actions and len(set(self._n_actions[i] for i in self._learners)) == 1
+        self._masks = [np.ones(n, np.int8) for n in self._n_actions]
+        self._obs: list[np.ndarray] = []
+        self._rng: np.random.Generator | None = None
+        self.np_random_seed: int | None = None
+        self.steps = 0
+        self._started = False
+        self._viewer: Viewer | None = None
+
+    # ------------------------------------------------------------- PettingZoo
+    def observation_space(self, agent: str) -> spaces.Box:
+        return self.observation_spaces[self._check_agent(agent)]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self.action_spaces[self._check_agent(agent)]
+
+    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is not None or self._rng is None:
+            self._rng, self.np_random_seed = seeding.np_random(seed)
+        world = self.world
+        world.vel[:] = 0.0
+        world.comm[:] = 0.0
+        self.scenario.reset(self._rng, world)
+        self._index = self.scenario.observation_indices(self._layout)
+        self.steps = 0
+        self._started = True
+        self.agents = self.possible_agents[:]
+        self._observe()
+        if self.render_mode == "human":
+            self.render()
+        return self._learner_obs(), self._infos()
+
+    def step(self, actions: dict[str, Any]):
+        if not self.agents:
+            raise RuntimeError(
+                "step() called before reset()" if not self._started else "the episode is over; call reset() first"
+            )
+        n = self.scenario.n_agents
+        world = self.world
+        chosen = self._learner_actions(actions)
+        if self._opponents:
+            learned = chosen
+            chosen = [None] * n
+            for i, value in zip(self._learners, learned):
+                chosen[i] = value
+            for i, name, policy in self._opponents:
+                chosen[i] = self._check_opponent_action(name, i, policy(self._obs[i]))
+        if self.continuous_actions:
+            u = np.zeros((n, 2))
+            for i, a in enumerate(chosen):
+                if self._speaks[i]:
+                    world.comm[i] = a
+                else:
+                    u[i] = (a[2] - a[1], a[4] - a[3])
+            u *= self._accel[:, None]
+        else:
+            for i in self._speaker_ids:
+                world.comm[i] = self._symbols[chosen[i]]
+                chosen[i] = 0  # speakers do not move
+            u = self._force_table[self._all_agents, chosen]
+        world.step(u)
+        self.steps += 1
+        self._observe()
+        rewards = self.scenario.rewards(world)
+        agents = self.possible_agents
+        if self.scenario.shared_reward:
+            reward_dict = dict.fromkeys(agents, float(rewards.sum()))
+        else:
+            reward_dict = dict(zip(agents, rewards[self._learners].tolist()))
+        truncated = self.steps >= self.max_cycles
+        if truncated:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return (
+            self._learner_obs(),
+            reward_dict,
+            dict.fromkeys(agents, False),
+            dict.fromkeys(agents, truncated),
+            self._infos(),
+        )
+
+    def state(self) -> np.ndarray:
+        if not self._started:
+            raise RuntimeError("state() needs a world: call reset() first")
+        return np.concatenate([self._obs[i] for i in self._learners])
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            logger.warn('render() was called without a render_mode; pass render_mode="rgb_array" (or "human")')
+            return None
+        if not self._started:
+            raise RuntimeError("render() needs a world: call reset() first")
+        frame = render_rgb(self.world, self.scenario.entity_colors())
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._viewer is None:
+            self._viewer = Viewer(self.task_id or self.metadata["name"])
+        self._viewer.show(frame, self.metadata["render_fps"])
+        return None
+
+    def close(self) -> None:
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+
+    def set_world_state(
+        self,
+        pos: np.ndarray,
+        vel: np.ndarray | None = None,
+        comm: np.ndarray | None = None,
+        goal: int | None = None,
+    ) -> None:
+        """Put the world in a given state (for tests and hand-made scenarios).
+
+        ``pos``/``vel`` are ``(n_entities, 2)`` (agents first, then landmarks),
+        ``comm`` is ``(n_agents, dim_c)``; ``goal`` picks the goal landmark of
+        scenarios that have one.  Observations are recomputed.
+        """
+        if not self._started:
+            raise RuntimeError("set_world_state() needs a world: call reset() first")
+        world = self.world
+        shape = (world.n_entities, 2)
+        for name, value in (("pos", pos), ("vel", vel)):
+            if value is not None and np.shape(value) != shape:
+                raise ValueError(f"{name} must have shape {shape} (agents, then landmarks), got {np.shape(value)}")
+        world.pos[:] = pos
+        if vel is not None:
+            world.vel[:] = vel
+        if comm is not None:
+            world.comm[:] = comm
+        if goal is not None:
+            if not hasattr(self.scenario, "goal") or not 0 <= goal < len(self.scenario.landmarks):
+                raise ValueError(f"goal {goal!r} is not a landmark index of scenario {self.scenario.name!r}")
+            self.scenario.goal = goal
+        self._index = self.scenario.observation_indices(self._layout)
+        self._observe()
+
+    def all_observations(self) -> list[np.ndarray]:
+        """Every scenario agent's current observation, fixed-policy agents included, in scenario order."""
+        return list(self._obs)
+
+    # ---------------------------------------------------------------- helpers
+    def _observe(self) -> None:
+        """Recompute the pairwise geometry and every agent's observation."""
+        world = self.world
+        world.update_pairwise()
+        features = np.concatenate(
+            (world.vel.ravel(), world.pos.ravel(), world.delta.ravel(), world.comm.ravel(), self._colours),
+            dtype=np.float32,
+            casting="same_kind",
+        )
+        self._obs = [features[ix] for ix in self._index]
+
+    def _learner_obs(self) -> dict[str, np.ndarray]:
+        obs = self._obs
+        if not self._opponents:
+            return dict(zip(self.possible_agents, obs))
+        return {name: obs[i] for name, i in zip(self.possible_agents, self._learners)}
+
+    def _infos(self) -> dict[str, dict[str, np.ndarray]]:
+        if self.continuous_actions:
+            return {a: {} for a in self.possible_agents}
+        masks = self._masks
+        return {name: {"action_mask": masks[i].copy()} for name, i in zip(self.possible_agents, self._learners)}
+
+    def _learner_actions(self, actions: Mapping[str, Any]) -> list[Any]:
+        if not self.continuous_actions:
+            if self._uniform_discrete:
+                return discrete_actions(actions, self.agents, self._n_actions[self._learners[0]])
+            try:  # the common case: plain ints for exactly the live agents
+                out = [actions[a] for a in self.possible_agents]
+                if len(out) == len(actions) and all(
+                    type(a) is int and 0 <= a < self._n_actions[i] for a, i in zip(out, self._learners)
+                ):
+                    return out
+            except (KeyError, TypeError):
+                pass
+        if not isinstance(actions, Mapping):
+            raise ValueError(f"actions must be a dict from agent id to action, got {type(actions).__name__}")
+        extra = [k for k in actions if k not in self.possible_agents]
+        if extra:
+            raise ValueError(f"actions given for unknown agents {extra}; live agents are {self.agents}")
+        out = []
+        for name, i in zip(self.possible_agents, self._learners):
+            if name not in actions:
+                raise ValueError(f"no action for agent {name!r}; step() needs one action for each of {self.agents}")
+            out.append(self._check_action(name, i, actions[name]))
+        return out
+
+    def _check_action(self, name: str, i: int, value: Any) -> Any:
+        space = self._all_action_spaces[i]
+        if isinstance(space, spaces.Discrete):
+            return discrete_actions({name: value}, [name], int(space.n))[0]
+        arr = np.asarray(value, dtype=np.float64) if np.ndim(value) == 1 else None
+        if arr is None or arr.shape != space.shape or not np.all((arr >= 0.0) & (arr <= 1.0)):
+            raise ValueError(
+                f"action {value!r} for agent {name!r} is not in {space}: give {space.shape[0]} floats in [0, 1]"
+            )
+        return arr
+
+    def _check_opponent_action(self, name: str, i: int, value: Any) -> Any:
+        try:
+            return self._check_action(name, i, value)
+        except ValueError as err:
+            raise ValueError(f"opponent_policy[{name!r}] returned a bad action: {err}") from None
+
+    def _check_agent(self, agent: str) -> str:
+        if agent not in self.action_spaces:
+            raise ValueError(f"unknown agent {agent!r}; this env's agents are {self.possible_agents}")
+        return agent
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_viewer"] = None
+        return state
+
+    def __repr__(self) -> str:
+        head = self.task_id or self.scenario.name
+        extra = []
+        if self.continuous_actions:
+            extra.append("continuous_actions=True")
+        if self.max_cycles != 25:
+            extra.append(f"max_cycles={self.max_cycles}")
+        if self._opponents:
+            extra.append(f"opponents={[name for _, name, _ in self._opponents]}")
+        return f"<MPEEnv {head}{': ' + ', '.join(extra) if extra else ''}>"
+
+    def __str__(self) -> str:
+        return repr(self)

@@ -1,0 +1,83 @@
+"""Predator-prey (``simple_tag``): slower predators chase a faster prey among obstacles.
+
+Predators ``adversary_*`` (size 0.075, accel 3, max speed 1.0) and prey
+``agent_*`` (size 0.05, accel 4, max speed 1.3); obstacles of size 0.2.
+Observation: ``[vel, pos, obstacle - pos (each), other - pos (each other
+agent), vel of each other prey]`` (16 values for a predator, 14 for the prey).
+Rewards (the original's, unshaped): every predator gets +10 for each
+(predator, prey) pair in contact; a prey gets -10 for each predator touching
+it and a penalty for leaving the area, per axis ``0`` below 0.9, ``10(x - 0.9)``
+below 1 and ``min(exp(2x - 2), 10)`` beyond.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, Scenario
+from troupe_envs.mpe.world import World
+
+PREDATOR_COLOR = (0.85, 0.35, 0.35)
+PREY_COLOR = (0.35, 0.85, 0.35)
+
+
+def boundary_penalty(x: float) -> float:
+    """The prey's penalty for straying along one axis, ``x = |position|``."""
+    if x < 0.9:
+        return 0.0
+    if x < 1.0:
+        return (x - 0.9) * 10.0
+    return min(math.exp(2.0 * x - 2.0), 10.0)
+
+
+class PredatorPrey(Scenario):
+    name = "predator_prey"
+    dim_c = 2
+
+    def __init__(self, n_predators: int = 3, n_prey: int = 1, n_obstacles: int = 2) -> None:
+        if n_predators < 1 or n_prey < 1 or n_obstacles < 0:
+            raise ValueError("predator_prey needs n_predators >= 1, n_prey >= 1 and n_obstacles >= 0")
+        self.agents = tuple(
+            AgentSpec(f"adversary_{i}", size=0.075, collide=True, accel=3.0, max_speed=1.0, color=PREDATOR_COLOR)
+            for i in range(n_predators)
+        ) + tuple(
+            AgentSpec(f"agent_{i}", size=0.05, collide=True, accel=4.0, max_speed=1.3, color=PREY_COLOR)
+            for i in range(n_prey)
+        )
+        self.landmarks = tuple(LandmarkSpec(size=0.2, collide=True) for _ in range(n_obstacles))
+        self._predators = slice(0, n_predators)
+        self._prey = slice(n_predators, n_predators + n_prey)
+        self._prey_ids = list(range(n_predators, n_predators + n_prey))
+        self._touching = 0.075 + 0.05
+
+    def reset(self, rng: np.random.Generator, world: World) -> None:
+        n = self.n_agents
+        world.pos[:n] = rng.uniform(-1.0, 1.0, (n, 2))
+        world.pos[n:] = rng.uniform(-0.9, 0.9, (len(self.landmarks), 2))
+
+    def observation_indices(self, layout: Layout) -> list[np.ndarray]:
+        out = []
+        for i in range(self.n_agents):
+            others = [j for j in range(self.n_agents) if j != i]
+            idx = layout.vel(i) + layout.pos(i)
+            for lm in self.landmark_ids:
+                idx += layout.rel(i, lm)
+            for j in others:
+                idx += layout.rel(i, j)
+            for j in others:
+                if j in self._prey_ids:
+                    idx += layout.vel(j)
+            out.append(np.array(idx))
+        return out
+
+    def rewards(self, world: World) -> np.ndarray:
+        contact = world.dist[self._predators, self._prey] < self._touching
+        rewards = np.empty(self.n_agents)
+        rewards[self._predators] = 10.0 * contact.sum()
+        rewards[self._prey] = -10.0 * contact.sum(axis=0)
+        for i in self._prey_ids:
+            x, y = world.pos[i].tolist()
+            rewards[i] -= boundary_penalty(abs(x)) + boundary_penalty(abs(y))
+        return rewards + 0.0  # no negative zeros

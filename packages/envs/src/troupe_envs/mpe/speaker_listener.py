@@ -1,0 +1,53 @@
+"""Cooperative communication (``simple_speaker_listener``).
+
+A static speaker sees the colour of the goal landmark (3 values) and utters
+one of 3 symbols; the listener sees ``[vel, landmark_l - pos (each of 3),
+speaker's utterance (3)]`` (11 values) and moves.  Both receive
+``-|listener - goal|^2``; with ``shared_reward`` (default, as the original)
+each receives the sum over both agents.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, Scenario
+from troupe_envs.mpe.world import World
+
+LANDMARK_COLORS = ((0.65, 0.15, 0.15), (0.15, 0.65, 0.15), (0.15, 0.15, 0.65))
+
+
+class SpeakerListener(Scenario):
+    name = "speaker_listener"
+    dim_c = 3
+
+    def __init__(self, shared_reward: bool = True) -> None:
+        self.agents = (
+            AgentSpec("speaker_0", size=0.075, movable=False, utterances=3, color=(0.25, 0.25, 0.25)),
+            AgentSpec("listener_0", size=0.075, color=(0.25, 0.25, 0.25)),
+        )
+        self.landmarks = tuple(LandmarkSpec(size=0.04, color=c) for c in LANDMARK_COLORS)
+        self.shared_reward = shared_reward
+        self.goal = 0  # index among the landmarks
+
+    def reset(self, rng: np.random.Generator, world: World) -> None:
+        self.goal = int(rng.integers(len(self.landmarks)))
+        world.pos[:] = rng.uniform(-1.0, 1.0, (world.n_entities, 2))
+
+    def observation_indices(self, layout: Layout) -> list[np.ndarray]:
+        speaker = layout.colour(self.goal)
+        listener = layout.vel(1)
+        for lm in self.landmark_ids:
+            listener += layout.rel(1, lm)
+        listener += layout.comm(0)
+        return [np.array(speaker), np.array(listener)]
+
+    def rewards(self, world: World) -> np.ndarray:
+        dx, dy = world.delta[1, self.landmark_ids[self.goal]].tolist()
+        return np.full(2, -(dx * dx + dy * dy))
+
+    def entity_colors(self) -> list[tuple[float, float, float]]:
+        colors = super().entity_colors()
+        goal = LANDMARK_COLORS[self.goal]
+        colors[1] = tuple(min(c + 0.45, 1.0) for c in goal)  # the listener wears its goal's colour
+        return colors

@@ -1,0 +1,55 @@
+"""Cooperative navigation (``simple_spread``): N agents cover N landmarks without colliding.
+
+Observation of agent i: ``[vel_i, pos_i, landmark_l - pos_i (each l), pos_j - pos_i
+(each other j), comm_j (each other j)]``, 18 values for N = 3 (comm is all zeros:
+the agents are silent).  Reward, as the original: each agent's
+``r_i = -sum_l min_a |a - l| - #{agents a (i itself included) overlapping i}``,
+and with ``shared_reward`` (default, the original's ``collaborative`` world)
+every agent receives ``sum_i r_i``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, Scenario
+from troupe_envs.mpe.world import World
+
+
+class Spread(Scenario):
+    name = "spread"
+    dim_c = 2
+
+    def __init__(self, n_agents: int = 3, shared_reward: bool = True) -> None:
+        if n_agents < 1:
+            raise ValueError(f"spread needs n_agents >= 1, got {n_agents}")
+        self.agents = tuple(AgentSpec(f"agent_{i}", size=0.15, collide=True) for i in range(n_agents))
+        self.landmarks = tuple(LandmarkSpec(size=0.05) for _ in range(n_agents))
+        self.shared_reward = shared_reward
+        self._agents = slice(0, n_agents)
+        self._landmarks = slice(n_agents, 2 * n_agents)
+        self._touching = 2 * 0.15  # two agents overlap below this distance
+
+    def reset(self, rng: np.random.Generator, world: World) -> None:
+        world.pos[:] = rng.uniform(-1.0, 1.0, (world.n_entities, 2))
+
+    def observation_indices(self, layout: Layout) -> list[np.ndarray]:
+        n = self.n_agents
+        out = []
+        for i in range(n):
+            others = [j for j in range(n) if j != i]
+            idx = layout.vel(i) + layout.pos(i)
+            for lm in self.landmark_ids:
+                idx += layout.rel(i, lm)
+            for j in others:
+                idx += layout.rel(i, j)
+            for j in others:
+                idx += layout.comm(j)
+            out.append(np.array(idx))
+        return out
+
+    def rewards(self, world: World) -> np.ndarray:
+        dist = world.dist
+        cover = dist[self._agents, self._landmarks].min(axis=0).sum()
+        collisions = (dist[self._agents, self._agents] < self._touching).sum(axis=1)
+        return -cover - collisions

@@ -1,0 +1,11 @@
+"""MPE predator prey, version 0: ``parallel_env(...)`` and ``env(...)`` (AEC)."""
+
+from functools import partial
+
+from troupe_envs import mpe
+
+parallel_env = partial(mpe.parallel_env, "predator_prey")
+raw_env = partial(mpe.raw_env, "predator_prey")
+env = raw_env
+
+__all__ = ["env", "parallel_env", "raw_env"]
