@@ -21,19 +21,17 @@ from __future__ import annotations
 from typing import Any, ClassVar
 
 import numpy as np
-from gymnasium import logger, spaces
-from gymnasium.utils import seeding
-from pettingzoo import ParallelEnv
+from gymnasium import spaces
 
 from troupe_envs._utils.actions import discrete_actions
-from troupe_envs._utils.viewer import Viewer
+from troupe_envs._utils.base import TroupeParallelEnv
 from troupe_envs.lbf import observations
 from troupe_envs.lbf.config import LBFConfig
 from troupe_envs.lbf.game import ForagingGame
 from troupe_envs.lbf.rendering import render_ansi, render_rgb
 
 
-class LBFEnv(ParallelEnv):
+class LBFEnv(TroupeParallelEnv):
     """Level-Based Foraging; build it with :func:`troupe_envs.lbf_v0.parallel_env`."""
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -44,36 +42,19 @@ class LBFEnv(ParallelEnv):
     }
 
     def __init__(self, config: LBFConfig, render_mode: str | None = None, task_id: str | None = None) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']} or None")
+        super().__init__(render_mode, task_id)
         self.config = config
-        self.render_mode = render_mode
-        self.task_id = task_id
         self.possible_agents = [f"agent_{i}" for i in range(config.players)]
-        self.agents: list[str] = []
         self.observation_spaces = {a: observations.observation_space(config) for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(6) for a in self.possible_agents}
         self.state_space = observations.state_space(config)
         self.max_cycles = config.max_cycles
         self._game = ForagingGame(config)
         self._observe = observations.ObservationBuilder(config)
-        self._rng: np.random.Generator | None = None
-        self.np_random_seed: int | None = None
-        self._started = False
-        self._viewer: Viewer | None = None
 
     # ------------------------------------------------------------- PettingZoo
-    def observation_space(self, agent: str) -> spaces.Box:
-        return self.observation_spaces[self._check_agent(agent)]
-
-    def action_space(self, agent: str) -> spaces.Discrete:
-        return self.action_spaces[self._check_agent(agent)]
-
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
-        if seed is not None or self._rng is None:
-            self._rng, self.np_random_seed = seeding.np_random(seed)
-        self._game.reset(self._rng)
-        self._started = True
+        self._game.reset(self._seed(seed))
         self.agents = self.possible_agents[:]
         obs = dict(zip(self.possible_agents, self._observe(self._game), strict=True))
         if self.render_mode == "human":
@@ -81,10 +62,7 @@ class LBFEnv(ParallelEnv):
         return obs, self._infos()
 
     def step(self, actions: dict[str, Any]):
-        if not self.agents:
-            raise RuntimeError(
-                "step() called before reset()" if not self._started else "the episode is over; call reset() first"
-            )
+        self._check_running()
         game = self._game
         rewards = game.step(discrete_actions(actions, self.agents, 6))
         agents = self.possible_agents
@@ -106,52 +84,24 @@ class LBFEnv(ParallelEnv):
         )
 
     def state(self) -> np.ndarray:
-        self._require_reset("state()")
+        self._require_started("state()")
         return observations.global_state(self._game)
 
-    def render(self) -> np.ndarray | str | None:
-        if self.render_mode is None:
-            logger.warn('render() was called without a render_mode; pass render_mode="rgb_array" (or "human", "ansi")')
-            return None
-        self._require_reset("render()")
-        if self.render_mode == "ansi":
-            return render_ansi(self._game, self.max_cycles)
-        frame = render_rgb(self._game, self._observe.sight, self._observe.full_view)
-        if self.render_mode == "rgb_array":
-            return frame
-        if self._viewer is None:
-            self._viewer = Viewer(self.task_id or "Level-Based Foraging")
-        self._viewer.show(frame, self.metadata["render_fps"])
-        return None
+    def _render_text(self) -> str:
+        return render_ansi(self._game, self.max_cycles)
 
-    def close(self) -> None:
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
+    def _render_frame(self) -> np.ndarray:
+        return render_rgb(self._game, self._observe.sight, self._observe.full_view)
 
     # ---------------------------------------------------------------- helpers
     def _infos(self) -> dict[str, dict[str, np.ndarray]]:
         masks = observations.MASKS
         return {a: {"action_mask": masks[bits].copy()} for a, bits in zip(self.possible_agents, self._game.valid)}
 
-    def _check_agent(self, agent: str) -> str:
-        if agent not in self.action_spaces:
-            raise ValueError(f"unknown agent {agent!r}; this env's agents are {self.possible_agents}")
-        return agent
-
-    def _require_reset(self, what: str) -> None:
-        if not self._started:
-            raise RuntimeError(f"{what} needs a game: call reset() first")
-
     @property
     def game(self) -> ForagingGame:
         """The underlying game state (positions, levels, field), for tests and tools."""
         return self._game
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        state["_viewer"] = None
-        return state
 
     def __repr__(self) -> str:
         defaults = LBFConfig()
@@ -163,6 +113,3 @@ class LBFEnv(ParallelEnv):
         params = ", ".join(f"{k}={v!r}" for k, v in changed.items())
         head = f"{self.task_id}: " if self.task_id else ""
         return f"<LBFEnv {head}{params or 'defaults'}>"
-
-    def __str__(self) -> str:
-        return repr(self)

@@ -41,12 +41,9 @@ class Adversary(Scenario):
         goal = self.landmark_ids[self.goal]
         out = []
         for i in range(self.n_agents):
-            idx = [] if i == 0 else layout.rel(i, goal)
-            for lm in self.landmark_ids:
-                idx += layout.rel(i, lm)
-            for j in range(self.n_agents):
-                if j != i:
-                    idx += layout.rel(i, j)
+            others = [j for j in range(self.n_agents) if j != i]
+            goal_part = [] if i == 0 else layout.rel(i, goal)
+            idx = goal_part + layout.rels(i, self.landmark_ids) + layout.rels(i, others)
             out.append(np.array(idx))
         return out
 

@@ -19,12 +19,10 @@ from collections.abc import Callable, Mapping
 from typing import Any, ClassVar
 
 import numpy as np
-from gymnasium import logger, spaces
-from gymnasium.utils import seeding
-from pettingzoo import ParallelEnv
+from gymnasium import spaces
 
 from troupe_envs._utils.actions import discrete_actions
-from troupe_envs._utils.viewer import Viewer
+from troupe_envs._utils.base import TroupeParallelEnv
 from troupe_envs.mpe.rendering import render_rgb
 from troupe_envs.mpe.scenario import Layout, Scenario
 
@@ -33,7 +31,7 @@ MOVES = np.array([[0.0, 0.0], [-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]])
 Policy = Callable[[np.ndarray], Any]
 
 
-class MPEEnv(ParallelEnv):
+class MPEEnv(TroupeParallelEnv):
     """A Multi-Agent Particle Environment scenario; build one with ``troupe_envs.make``."""
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -52,16 +50,13 @@ class MPEEnv(ParallelEnv):
         render_mode: str | None = None,
         task_id: str | None = None,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']} or None")
+        super().__init__(render_mode, task_id)
         if not isinstance(max_cycles, int) or max_cycles < 1:
             raise ValueError(f"max_cycles must be an int >= 1, got {max_cycles!r}")
         self.scenario = scenario
         self.metadata = {**self.metadata, "name": f"mpe_{scenario.name}_v0"}
         self.max_cycles = max_cycles
         self.continuous_actions = continuous_actions
-        self.render_mode = render_mode
-        self.task_id = task_id
         names = [a.name for a in scenario.agents]
         opponents = dict(opponent_policy or {})
         unknown = [k for k in opponents if k not in names]
@@ -75,7 +70,6 @@ class MPEEnv(ParallelEnv):
         self._opponents = [(names.index(k), k, p) for k, p in opponents.items()]
         self._learners = np.array([i for i, n in enumerate(names) if n not in opponents])
         self.possible_agents = [names[i] for i in self._learners]
-        self.agents: list[str] = []
 
         self.world = scenario.make_world()
         self._layout = Layout(self.world.n_entities, scenario.n_agents, scenario.dim_c)
@@ -106,29 +100,17 @@ class MPEEnv(ParallelEnv):
         self._uniform_discrete = not continuous_actions and len(set(self._n_actions[i] for i in self._learners)) == 1
         self._masks = [np.ones(n, np.int8) for n in self._n_actions]
         self._obs: list[np.ndarray] = []
-        self._rng: np.random.Generator | None = None
-        self.np_random_seed: int | None = None
         self.steps = 0
-        self._started = False
-        self._viewer: Viewer | None = None
 
     # ------------------------------------------------------------- PettingZoo
-    def observation_space(self, agent: str) -> spaces.Box:
-        return self.observation_spaces[self._check_agent(agent)]
-
-    def action_space(self, agent: str) -> spaces.Space:
-        return self.action_spaces[self._check_agent(agent)]
-
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
-        if seed is not None or self._rng is None:
-            self._rng, self.np_random_seed = seeding.np_random(seed)
+        rng = self._seed(seed)
         world = self.world
         world.vel[:] = 0.0
         world.comm[:] = 0.0
-        self.scenario.reset(self._rng, world)
+        self.scenario.reset(rng, world)
         self._index = self.scenario.observation_indices(self._layout)
         self.steps = 0
-        self._started = True
         self.agents = self.possible_agents[:]
         self._observe()
         if self.render_mode == "human":
@@ -136,10 +118,7 @@ class MPEEnv(ParallelEnv):
         return self._learner_obs(), self._infos()
 
     def step(self, actions: dict[str, Any]):
-        if not self.agents:
-            raise RuntimeError(
-                "step() called before reset()" if not self._started else "the episode is over; call reset() first"
-            )
+        self._check_running()
         n = self.scenario.n_agents
         world = self.world
         chosen = self._learner_actions(actions)
@@ -186,28 +165,11 @@ class MPEEnv(ParallelEnv):
         )
 
     def state(self) -> np.ndarray:
-        if not self._started:
-            raise RuntimeError("state() needs a world: call reset() first")
+        self._require_started("state()")
         return np.concatenate([self._obs[i] for i in self._learners])
 
-    def render(self) -> np.ndarray | None:
-        if self.render_mode is None:
-            logger.warn('render() was called without a render_mode; pass render_mode="rgb_array" (or "human")')
-            return None
-        if not self._started:
-            raise RuntimeError("render() needs a world: call reset() first")
-        frame = render_rgb(self.world, self.scenario.entity_colors())
-        if self.render_mode == "rgb_array":
-            return frame
-        if self._viewer is None:
-            self._viewer = Viewer(self.task_id or self.metadata["name"])
-        self._viewer.show(frame, self.metadata["render_fps"])
-        return None
-
-    def close(self) -> None:
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
+    def _render_frame(self) -> np.ndarray:
+        return render_rgb(self.world, self.scenario.entity_colors())
 
     def set_world_state(
         self,
@@ -222,8 +184,7 @@ class MPEEnv(ParallelEnv):
         ``comm`` is ``(n_agents, dim_c)``; ``goal`` picks the goal landmark of
         scenarios that have one.  Observations are recomputed.
         """
-        if not self._started:
-            raise RuntimeError("set_world_state() needs a world: call reset() first")
+        self._require_started("set_world_state()")
         world = self.world
         shape = (world.n_entities, 2)
         for name, value in (("pos", pos), ("vel", vel)):
@@ -310,16 +271,6 @@ class MPEEnv(ParallelEnv):
         except ValueError as err:
             raise ValueError(f"opponent_policy[{name!r}] returned a bad action: {err}") from None
 
-    def _check_agent(self, agent: str) -> str:
-        if agent not in self.action_spaces:
-            raise ValueError(f"unknown agent {agent!r}; this env's agents are {self.possible_agents}")
-        return agent
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        state["_viewer"] = None
-        return state
-
     def __repr__(self) -> str:
         head = self.task_id or self.scenario.name
         extra = []
@@ -330,6 +281,3 @@ class MPEEnv(ParallelEnv):
         if self._opponents:
             extra.append(f"opponents={[name for _, name, _ in self._opponents]}")
         return f"<MPEEnv {head}{': ' + ', '.join(extra) if extra else ''}>"
-
-    def __str__(self) -> str:
-        return repr(self)

@@ -61,11 +61,7 @@ class PredatorPrey(Scenario):
         out = []
         for i in range(self.n_agents):
             others = [j for j in range(self.n_agents) if j != i]
-            idx = layout.vel(i) + layout.pos(i)
-            for lm in self.landmark_ids:
-                idx += layout.rel(i, lm)
-            for j in others:
-                idx += layout.rel(i, j)
+            idx = layout.vel(i) + layout.pos(i) + layout.rels(i, self.landmark_ids) + layout.rels(i, others)
             for j in others:
                 if j in self._prey_ids:
                     idx += layout.vel(j)

@@ -57,6 +57,10 @@ class Layout:
         k = self._rel0 + 2 * (i * self.e + j)
         return [k, k + 1]
 
+    def rels(self, i: int, js) -> list[int]:
+        """``pos[j] - pos[i]`` for each ``j`` in ``js``, concatenated."""
+        return [k for j in js for k in self.rel(i, j)]
+
     def comm(self, a: int) -> list[int]:
         k = self._comm0 + a * self.dim_c
         return list(range(k, k + self.dim_c))

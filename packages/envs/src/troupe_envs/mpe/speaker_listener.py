@@ -36,10 +36,7 @@ class SpeakerListener(Scenario):
 
     def observation_indices(self, layout: Layout) -> list[np.ndarray]:
         speaker = layout.colour(self.goal)
-        listener = layout.vel(1)
-        for lm in self.landmark_ids:
-            listener += layout.rel(1, lm)
-        listener += layout.comm(0)
+        listener = layout.vel(1) + layout.rels(1, self.landmark_ids) + layout.comm(0)
         return [np.array(speaker), np.array(listener)]
 
     def rewards(self, world: World) -> np.ndarray:

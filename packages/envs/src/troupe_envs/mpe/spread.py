@@ -38,11 +38,7 @@ class Spread(Scenario):
         out = []
         for i in range(n):
             others = [j for j in range(n) if j != i]
-            idx = layout.vel(i) + layout.pos(i)
-            for lm in self.landmark_ids:
-                idx += layout.rel(i, lm)
-            for j in others:
-                idx += layout.rel(i, j)
+            idx = layout.vel(i) + layout.pos(i) + layout.rels(i, self.landmark_ids) + layout.rels(i, others)
             for j in others:
                 idx += layout.comm(j)
             out.append(np.array(idx))

@@ -1,0 +1,100 @@
+"""What every troupe env shares: spaces by agent, seeding, render dispatch, guards."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import logger, spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+
+from troupe_envs._utils.viewer import Viewer
+
+
+class TroupeParallelEnv(ParallelEnv):
+    """A ``ParallelEnv`` base: subclasses set the spaces and implement the game.
+
+    Subclasses fill ``possible_agents``, ``observation_spaces``,
+    ``action_spaces`` and ``state_space``, call :meth:`_seed` at the start of
+    ``reset`` and :meth:`_check_running` at the start of ``step``, and draw
+    with :meth:`_render_frame` (and :meth:`_render_text` for ``"ansi"``).
+    """
+
+    metadata: dict[str, Any]
+    observation_spaces: dict[str, spaces.Space]
+    action_spaces: dict[str, spaces.Space]
+
+    def __init__(self, render_mode: str | None, task_id: str | None) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']} or None")
+        self.render_mode = render_mode
+        self.task_id = task_id
+        self.agents: list[str] = []
+        self._rng: np.random.Generator | None = None
+        self.np_random_seed: int | None = None
+        self._started = False
+        self._viewer: Viewer | None = None
+
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self.observation_spaces[self._check_agent(agent)]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self.action_spaces[self._check_agent(agent)]
+
+    def render(self) -> np.ndarray | str | None:
+        if self.render_mode is None:
+            logger.warn(f"render() was called without a render_mode; pass one of {self.metadata['render_modes']}")
+            return None
+        self._require_started("render()")
+        if self.render_mode == "ansi":
+            return self._render_text()
+        frame = self._render_frame()
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._viewer is None:
+            self._viewer = Viewer(self.task_id or self.metadata["name"])
+        self._viewer.show(frame, self.metadata["render_fps"])
+        return None
+
+    def close(self) -> None:
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+
+    # ---------------------------------------------------------------- for subclasses
+    def _render_frame(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _render_text(self) -> str:
+        raise NotImplementedError
+
+    def _seed(self, seed: int | None) -> np.random.Generator:
+        """Reseed on ``reset(seed=...)`` (or on the first reset); keep the stream otherwise."""
+        if seed is not None or self._rng is None:
+            self._rng, self.np_random_seed = seeding.np_random(seed)
+        self._started = True
+        return self._rng
+
+    def _check_running(self) -> None:
+        if not self.agents:
+            raise RuntimeError(
+                "step() called before reset()" if not self._started else "the episode is over; call reset() first"
+            )
+
+    def _require_started(self, what: str) -> None:
+        if not self._started:
+            raise RuntimeError(f"{what} needs a running env: call reset() first")
+
+    def _check_agent(self, agent: str) -> str:
+        if agent not in self.action_spaces:
+            raise ValueError(f"unknown agent {agent!r}; this env's agents are {self.possible_agents}")
+        return agent
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_viewer"] = None  # a pygame window does not pickle
+        return state
+
+    def __str__(self) -> str:
+        return repr(self)
