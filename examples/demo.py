@@ -1,4 +1,7 @@
-"""The main job (``make demo``): play every registered task with a random policy.
+"""The main job (``make demo``): play every benchmark task with a random policy.
+
+The benchmark tasks are the paper's and its later version's (every registered
+task but the ``variant`` parameter sets).
 
 Prints a table of task, agents, spaces, measured steps/s and mean episode
 return of uniformly random legal actions, and writes one rendered frame per
@@ -56,15 +59,19 @@ def snapshot(task_id: str, out: Path, seed: int = 0) -> Path:
     return write_png(out / f"{task_id.replace('/', '_')}.png", env.render())
 
 
+def benchmark_tasks() -> list[str]:
+    return [t for t in troupe_envs.tasks() if "variant" not in troupe_envs.spec(t).tags]
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("out/demo"), help="folder for the PNG frames")
     parser.add_argument("--seconds", type=float, default=0.5, help="random play per task")
     args = parser.parse_args(argv)
-    print(f"troupe-envs {troupe_envs.__version__}: random policy on {len(troupe_envs.tasks())} tasks\n")
+    print(f"troupe-envs {troupe_envs.__version__}: random policy on {len(benchmark_tasks())} tasks\n")
     print("| task | agents | obs | actions | state | steps/s | episodes | mean team return |")
     print("|---|---|---|---|---|---|---|---|")
-    for task_id in troupe_envs.tasks():
+    for task_id in benchmark_tasks():
         row = play(task_id, args.seconds)
         snapshot(task_id, args.out)
         print(

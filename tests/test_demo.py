@@ -15,10 +15,14 @@ def load(path: Path):
     return module
 
 
-def test_demo_plays_every_task_and_writes_frames(tmp_path, capsys):
-    load(ROOT / "examples" / "demo.py").main(["--seconds", "0.02", "--out", str(tmp_path)])
+def test_demo_plays_every_benchmark_task_and_writes_frames(tmp_path, capsys):
+    demo = load(ROOT / "examples" / "demo.py")
+    demo.main(["--seconds", "0.02", "--out", str(tmp_path)])
     table = capsys.readouterr().out
-    for task_id in troupe_envs.tasks():
+    expected = demo.benchmark_tasks()
+    assert len(expected) == 11 + 4 + 4  # LBF, MPE, RWARE (tiny-2ag, tiny-4ag, small-2ag, small-4ag)
+    assert len(list(tmp_path.glob("*.png"))) == len(expected)
+    for task_id in expected:
         assert f"| {task_id} |" in table
         frame = tmp_path / f"{task_id.replace('/', '_')}.png"
         assert frame.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -33,19 +33,27 @@ class TaskSpec:
     id: str
     entry_point: Callable[..., ParallelEnv]
     kwargs: Mapping[str, Any] = field(default_factory=dict)
-    in_paper: bool = False
+    tags: tuple[str, ...] = ()
     description: str = ""
 
     @property
     def family(self) -> str:
         return self.id.split("/", 1)[0]
 
+    @property
+    def in_paper(self) -> bool:
+        """One of the 17 tasks of the paper (tag ``"paper"``)."""
+        return "paper" in self.tags
+
     def make(self, render_mode: str | None = None, **overrides: Any) -> ParallelEnv:
+        # the originals' names for the time limit override the task's own
+        overrides = {ALIASES.get(k, k): v for k, v in overrides.items()}
         params = {**self.kwargs, **overrides}
         return self.entry_point(render_mode=render_mode, task_id=self.id, **params)
 
 
 _REGISTRY: dict[str, TaskSpec] = {}
+ALIASES = {"max_episode_steps": "max_cycles", "max_steps": "max_cycles"}
 _ID = re.compile(r"^[a-z0-9_]+/[\w.-]+-v\d+$")
 
 
@@ -54,15 +62,19 @@ def register(
     entry_point: Callable[..., ParallelEnv],
     kwargs: Mapping[str, Any] | None = None,
     *,
-    in_paper: bool = False,
+    tags: tuple[str, ...] = (),
     description: str = "",
 ) -> TaskSpec:
-    """Register ``task_id`` (``family/name-vN``); ``entry_point(**kwargs)`` builds it."""
+    """Register ``task_id`` (``family/name-vN``); ``entry_point(**kwargs)`` builds it.
+
+    Tags in use: ``"paper"`` (the paper's 17 tasks), ``"paper-later"`` (the
+    task list of its later version) and ``"variant"`` (other parameter sets).
+    """
     if not _ID.match(task_id):
         raise ValueError(f"task id {task_id!r} must look like 'family/name-v0'")
     if task_id in _REGISTRY:
         raise ValueError(f"task {task_id!r} is already registered")
-    spec = TaskSpec(task_id, entry_point, MappingProxyType(dict(kwargs or {})), in_paper, description)
+    spec = TaskSpec(task_id, entry_point, MappingProxyType(dict(kwargs or {})), tuple(tags), description)
     _REGISTRY[task_id] = spec
     _register_with_pettingzoo(task_id)
     return spec
@@ -94,10 +106,12 @@ def make_aec(task_id: str, render_mode: str | None = None, **overrides: Any) -> 
     return parallel_to_aec(make(task_id, render_mode=render_mode, **overrides))
 
 
-def tasks(family: str | None = None, *, paper_only: bool = False) -> list[str]:
-    """Registered task ids, optionally of one family (``"lbf"``) or only the paper's."""
+def tasks(family: str | None = None, *, tag: str | None = None, paper_only: bool = False) -> list[str]:
+    """Registered task ids, optionally of one family (``"lbf"``), with a tag, or only the paper's 17."""
+    if paper_only:
+        tag = "paper"
     return [
-        t.id for t in _REGISTRY.values() if (family is None or t.family == family) and (not paper_only or t.in_paper)
+        t.id for t in _REGISTRY.values() if (family is None or t.family == family) and (tag is None or tag in t.tags)
     ]
 
 

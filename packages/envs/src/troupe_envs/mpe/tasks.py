@@ -21,6 +21,6 @@ def register_mpe_tasks() -> None:
             task_id,
             partial(parallel_env, scenario),
             dict(max_cycles=25, continuous_actions=False),
-            in_paper=True,
+            tags=("paper", "paper-later"),
             description=description,
         )
