@@ -3,8 +3,6 @@
 import importlib.util
 from pathlib import Path
 
-import troupe_envs
-
 ROOT = Path(__file__).resolve().parents[1]
 
 

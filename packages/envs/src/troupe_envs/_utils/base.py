@@ -91,6 +91,22 @@ class TroupeParallelEnv(ParallelEnv):
             raise ValueError(f"unknown agent {agent!r}; this env's agents are {self.possible_agents}")
         return agent
 
+    def _describe(self, params: dict[str, Any]) -> str:
+        """``<ClassName task_id: param=value, ...>`` for ``__repr__``."""
+        text = ", ".join(f"{k}={v!r}" for k, v in params.items())
+        head = f"{self.task_id}: " if self.task_id else ""
+        return f"<{type(self).__name__} {head}{text or 'defaults'}>"
+
+    @staticmethod
+    def _changed(config: Any) -> dict[str, Any]:
+        """The fields of a config dataclass that differ from its defaults."""
+        defaults = type(config)()
+        return {
+            name: getattr(config, name)
+            for name in config.parameter_names()
+            if getattr(config, name) != getattr(defaults, name)
+        }
+
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_viewer"] = None  # a pygame window does not pickle

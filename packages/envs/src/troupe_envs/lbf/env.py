@@ -104,12 +104,4 @@ class LBFEnv(TroupeParallelEnv):
         return self._game
 
     def __repr__(self) -> str:
-        defaults = LBFConfig()
-        changed = {
-            name: getattr(self.config, name)
-            for name in LBFConfig.parameter_names()
-            if getattr(self.config, name) != getattr(defaults, name)
-        }
-        params = ", ".join(f"{k}={v!r}" for k, v in changed.items())
-        head = f"{self.task_id}: " if self.task_id else ""
-        return f"<LBFEnv {head}{params or 'defaults'}>"
+        return self._describe(self._changed(self.config))

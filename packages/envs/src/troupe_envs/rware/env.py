@@ -138,14 +138,7 @@ class RWAREEnv(TroupeParallelEnv):
         return self._game
 
     def __repr__(self) -> str:
-        defaults = RWAREConfig()
-        changed = {
-            name: getattr(self.config, name)
-            for name in RWAREConfig.parameter_names()
-            if getattr(self.config, name) != getattr(defaults, name) and name != "layout"
-        }
-        if self.config.layout is not None:
-            changed["layout"] = f"{self.layout.rows}x{self.layout.cols}"
-        params = ", ".join(f"{k}={v!r}" for k, v in changed.items())
-        head = f"{self.task_id}: " if self.task_id else ""
-        return f"<RWAREEnv {head}{params or 'defaults'}>"
+        params = self._changed(self.config)
+        if "layout" in params:
+            params["layout"] = f"{self.layout.rows}x{self.layout.cols}"
+        return self._describe(params)
