@@ -42,7 +42,7 @@ format: $(VENV)/.installed-test
 # benchmarks run in their own environment, beside the anchor packages
 $(BENCH_VENV)/.installed: packages/envs/pyproject.toml
 	$(PYTHON) -m venv $(BENCH_VENV)
-	$(BENCH_VENV)/bin/pip install $(PIP_FLAGS) -e packages/envs "lbforaging==2.0.0" "mpe2==1.1.1"
+	$(BENCH_VENV)/bin/pip install $(PIP_FLAGS) -e packages/envs "lbforaging==2.0.0" "mpe2==1.1.1" "rware==2.0.0"
 	touch $@
 
 bench: $(BENCH_VENV)/.installed
@@ -52,6 +52,7 @@ bench: $(BENCH_VENV)/.installed
 golden: $(BENCH_VENV)/.installed
 	$(BENCH_VENV)/bin/python tools/make_lbf_golden.py
 	$(BENCH_VENV)/bin/python tools/make_mpe_golden.py
+	$(BENCH_VENV)/bin/python tools/make_rware_golden.py
 
 clean:
 	rm -rf $(VENV) $(BENCH_VENV) out .pytest_cache .hypothesis

@@ -120,7 +120,35 @@ def _mpe2_factory(task_id: str) -> Callable[[], object] | None:
     return lambda: maker(max_cycles=25)
 
 
-ANCHORS = {"lbf": ("lbforaging", _lbforaging_factory), "mpe": ("mpe2", _mpe2_factory)}
+def _rware_factory(task_id: str) -> Callable[[], object] | None:
+    try:
+        from rware.warehouse import RewardType, Warehouse
+    except ImportError:
+        return None
+    p = troupe_envs.spec(task_id).kwargs
+
+    def build():
+        return Warehouse(
+            shelf_columns=p["shelf_columns"],
+            column_height=p["column_height"],
+            shelf_rows=p["shelf_rows"],
+            n_agents=p["n_agents"],
+            msg_bits=0,
+            sensor_range=1,
+            request_queue_size=p["request_queue_size"],
+            max_inactivity_steps=None,
+            max_steps=p["max_cycles"],
+            reward_type=RewardType.INDIVIDUAL,
+        )
+
+    return build
+
+
+ANCHORS = {
+    "lbf": ("lbforaging", _lbforaging_factory),
+    "mpe": ("mpe2", _mpe2_factory),
+    "rware": ("rware", _rware_factory),
+}
 PARALLEL_ANCHORS = {"mpe2"}  # PettingZoo-native anchors, timed through the same loop as ours
 
 
@@ -150,6 +178,7 @@ def time_anchor(name: str, build: Callable[[], object], seconds: float) -> float
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tasks", default=".*", help="regex over task ids")
+    parser.add_argument("--variants", action="store_true", help="also time the tasks tagged 'variant'")
     parser.add_argument("--seconds", type=float, default=1.0, help="length of one timed round")
     parser.add_argument("--repeats", type=int, default=5, help="rounds per implementation")
     parser.add_argument("--json", help="also write the rows to this JSON file")
@@ -162,6 +191,8 @@ def main(argv: list[str] | None = None) -> None:
     print("|" + "|".join("-" * (len(c)) for c in header.split("|")[1:-1]) + "|")
     for task_id in troupe_envs.tasks():
         if not re.fullmatch(args.tasks, task_id):
+            continue
+        if "variant" in troupe_envs.spec(task_id).tags and not args.variants:
             continue
         family = troupe_envs.spec(task_id).family
         anchor_name, factory = ANCHORS.get(family, (None, lambda _t: None))

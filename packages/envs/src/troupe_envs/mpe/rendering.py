@@ -19,15 +19,15 @@ def render_rgb(world: World, colors: list[tuple[float, float, float]]) -> np.nda
     """
     img = np.empty((SIZE, SIZE, 3), np.uint8)
     img[:] = BACKGROUND
-    cam = max(float(np.abs(world.pos).max()), 1.0) * 1.05
+    cam = max(float((np.abs(world.pos) + world.size[:, None]).max()), 1.0) * 1.05
     scale = SIZE / (2 * cam)
 
     def to_px(p: np.ndarray) -> tuple[float, float]:
         return (cam - p[1]) * scale, (p[0] + cam) * scale  # (row, col), y up
 
-    lo_r, lo_c = to_px(np.array([-1.0, 1.0]))
+    lo_r, lo_c = to_px(np.array([-1.0, 1.0]))  # top-left corner of the arena
     hi_r, hi_c = to_px(np.array([1.0, -1.0]))
-    img[int(lo_r) : int(hi_r), int(hi_c) : int(lo_c)] = ARENA
+    img[int(lo_r) : int(hi_r), int(lo_c) : int(hi_c)] = ARENA
     order = list(range(world.n_agents, world.n_entities)) + list(range(world.n_agents))
     for e in order:
         r, c = to_px(world.pos[e])
