@@ -23,17 +23,17 @@ META = json.loads(str(GOLDEN["cases"]))
 
 # ------------------------------------------------------------ PettingZoo
 @pytest.mark.parametrize("task_id", RWARE_TASKS)
-def test_parallel_api_and_seed_on_every_task(task_id):
+def test_parallel_api_seed_and_render_on_every_task(task_id):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         parallel_api_test(troupe_envs.make(task_id), num_cycles=60)
     parallel_seed_test(lambda: troupe_envs.make(task_id), num_cycles=60)
+    render_test(lambda render_mode=None: troupe_envs.make_aec(task_id, render_mode=render_mode))
 
 
 @pytest.mark.parametrize("task_id", PAPER_TASKS + ONE_PER_SIZE)
-def test_aec_render_and_state(task_id):
+def test_aec_api_and_state(task_id):
     api_test(troupe_envs.make_aec(task_id), num_cycles=60)
-    render_test(lambda render_mode=None: troupe_envs.make_aec(task_id, render_mode=render_mode))
     state_test(troupe_envs.make_aec(task_id), troupe_envs.make(task_id))
 
 

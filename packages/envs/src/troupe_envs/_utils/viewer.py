@@ -35,7 +35,8 @@ class Viewer:
         surface = pygame.surfarray.make_surface(np.ascontiguousarray(frame.transpose(1, 0, 2)))
         self._screen.blit(surface, (0, 0))
         pygame.display.flip()
-        self._clock.tick(fps)
+        if pygame.display.get_driver() not in ("dummy", "offscreen"):  # nobody watches a headless window
+            self._clock.tick(fps)
 
     def close(self) -> None:
         if self._pygame is not None and self._screen is not None:
