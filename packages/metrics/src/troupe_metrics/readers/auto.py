@@ -1,0 +1,141 @@
+"""``load_runs``: find and read the runs under one or more paths."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from pathlib import Path
+
+from troupe_metrics.readers import marl_eval, sacred, sb3, table, tensorboard
+from troupe_metrics.readers.common import add_curve, read_json, seed_from_path
+from troupe_metrics.readers.errors import LogFormatError
+from troupe_metrics.runs import Curve, EpisodeReturns, Run, RunSet
+
+FORMATS = ("auto", "sacred", "sb3", "tensorboard", "marl-eval", "csv")
+_SB3_NAMES = ("progress.csv", "progress.json", "evaluations.npz")
+
+
+def _is_events(path: Path) -> bool:
+    return path.name.startswith("events.out.tfevents")
+
+
+def _is_monitor(path: Path) -> bool:
+    return path.name.endswith("monitor.csv")
+
+
+def _is_sb3_file(path: Path) -> bool:
+    return path.name in _SB3_NAMES or _is_monitor(path) or _is_events(path)
+
+
+def load_runs(
+    paths: str | os.PathLike[str] | Iterable[str | os.PathLike[str]],
+    format: str = "auto",  # noqa: A002 - the name users know from the CLI
+    *,
+    algorithm: str | None = None,
+    task: str | None = None,
+    seed: int | str | None = None,
+) -> RunSet:
+    """Every run found under ``paths`` (files or folders, searched recursively).
+
+    ``format`` names the reader (see :mod:`troupe_metrics.readers`) or
+    ``"auto"`` to detect it per file.  ``algorithm``, ``task`` and ``seed``
+    fill in what a format does not record (SB3 and TensorBoard logs) and
+    override it otherwise.
+    """
+    if format not in FORMATS:
+        raise ValueError(f"unknown format {format!r}; formats are {FORMATS}")
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
+    runs: list[Run] = []
+    for raw in paths:
+        path = Path(raw)
+        if not path.exists():
+            raise LogFormatError(path, "does not exist")
+        found = _load(path, format)
+        if not found:
+            raise LogFormatError(path, f"holds no logs in a known format ({', '.join(FORMATS[1:])})")
+        runs.extend(found)
+    for run in runs:
+        if algorithm is not None:
+            run.algorithm = algorithm
+        if task is not None:
+            run.task = task
+            run.env = ""
+            run.__post_init__()
+        if seed is not None:
+            run.seed = seed
+    return RunSet(runs)
+
+
+def _load(path: Path, fmt: str) -> list[Run]:
+    if path.is_file():
+        return _load_file(path, fmt)
+    if fmt in ("auto", "sacred") and sacred.is_sacred_run(path):
+        return [sacred.read_sacred_run(path)]
+    runs: list[Run] = []
+    files = sorted(p for p in path.iterdir() if p.is_file())
+    if fmt in ("auto", "sb3", "tensorboard"):
+        wanted = [p for p in files if (_is_events(p) if fmt == "tensorboard" else _is_sb3_file(p))]
+        if wanted:
+            runs.append(_read_run_folder(path, wanted))
+    if fmt in ("auto", "marl-eval", "csv"):
+        for p in files:
+            if _is_sb3_file(p):
+                continue
+            if p.suffix == ".json" and fmt in ("auto", "marl-eval"):
+                data = read_json(p)
+                if marl_eval.looks_like_marl_eval(data):
+                    runs.extend(marl_eval.read_marl_eval(p))
+                elif fmt == "marl-eval":
+                    raise LogFormatError(p, "is not marl-eval JSON")
+            elif p.suffix == ".csv" and fmt in ("auto", "csv"):
+                runs.extend(table.read_table(p))
+    for sub in sorted(p for p in path.iterdir() if p.is_dir() and not p.name.startswith((".", "_"))):
+        runs.extend(_load(sub, fmt))
+    return runs
+
+
+def _load_file(path: Path, fmt: str) -> list[Run]:
+    if path.name in ("metrics.json", "config.json", "info.json", "run.json") and fmt in ("auto", "sacred"):
+        return [sacred.read_sacred_run(path.parent)]
+    if fmt in ("auto", "sb3", "tensorboard") and _is_sb3_file(path):
+        return [_read_run_folder(path.parent, [path])]
+    if fmt in ("auto", "marl-eval") and path.suffix == ".json":
+        return marl_eval.read_marl_eval(path)
+    if fmt in ("auto", "csv") and path.suffix == ".csv":
+        return table.read_table(path)
+    raise LogFormatError(path, f"is not a file the {fmt!r} reader knows")
+
+
+def _read_run_folder(folder: Path, files: list[Path]) -> Run:
+    """One SB3 / TensorBoard run from the files of its folder."""
+    curves: dict[str, Curve] = {}
+    episodes: dict[str, EpisodeReturns] = {}
+    task = None
+    # the evaluation data first, so that it provides the canonical "return" curve
+    for path in sorted(files, key=lambda p: (p.name != "evaluations.npz", _is_events(p), p.name)):
+        if path.name == "evaluations.npz":
+            found, episodes = sb3.read_evaluations(path)
+        elif path.name == "progress.csv":
+            found = sb3.read_progress_csv(path)
+        elif path.name == "progress.json":
+            found = sb3.read_progress_json(path)
+        elif _is_monitor(path):
+            found, header = sb3.read_monitor(path)
+            task = task or header.get("env_id")
+        else:
+            found = {}
+            for tag, (steps, values) in tensorboard.read_events(path).items():
+                add_curve(found, tag, steps, values)
+        for name, curve in found.items():
+            curves.setdefault(name, curve)
+    if not curves:
+        raise LogFormatError(folder, f"is an empty run: {', '.join(p.name for p in files)} hold no data")
+    return Run(
+        algorithm=folder.parent.name or "unknown",
+        task=task or folder.parent.name or "unknown",
+        seed=seed_from_path(folder),
+        curves=curves,
+        episodes=episodes,
+        source=str(folder),
+    )
