@@ -7,19 +7,19 @@ BIN := $(VENV)/bin
 BENCH_VENV := .venv-bench
 PIP_FLAGS := --disable-pip-version-check --quiet
 
-.PHONY: demo test test-fast lint format bench golden clean
+.PHONY: demo test test-fast lint format bench bench-metrics golden clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 # the packages and their run-time extras
-$(VENV)/.installed-run: $(BIN)/python packages/envs/pyproject.toml
-	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render]"
+$(VENV)/.installed-run: $(BIN)/python packages/envs/pyproject.toml packages/metrics/pyproject.toml
+	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render]" -e "packages/metrics[plot]"
 	touch $@
 
 # plus the test extras and dev tools
 $(VENV)/.installed-test: $(VENV)/.installed-run pyproject.toml
-	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render,test]" "ruff>=0.6" "pytest-xdist>=3"
+	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render,test]" -e "packages/metrics[plot,test]" "ruff>=0.6" "pytest-xdist>=3"
 	touch $@
 
 demo: $(VENV)/.installed-run
@@ -47,6 +47,9 @@ $(BENCH_VENV)/.installed: packages/envs/pyproject.toml
 
 bench: $(BENCH_VENV)/.installed
 	$(BENCH_VENV)/bin/python benchmarks/envs.py
+
+bench-metrics: $(VENV)/.installed-run
+	$(BIN)/python benchmarks/metrics.py
 
 # re-record the reference data of the anchors (lbforaging trajectories, mpe2 states)
 golden: $(BENCH_VENV)/.installed

@@ -121,7 +121,10 @@ def probability_of_improvement_intervals(
 
 
 def performance_profile(scores: Scores, taus: Sequence[float], use_score_distribution: bool = True) -> np.ndarray:
-    """Fraction of runs x tasks scoring strictly above each ``tau`` (or of task means, if not the score distribution)."""
+    """Fraction of runs x tasks scoring strictly above each ``tau``.
+
+    With ``use_score_distribution=False``: the fraction of tasks whose mean over runs does.
+    """
     s = _check(scores)
     values = s.reshape(-1) if use_score_distribution else s.mean(axis=0)
     taus = np.asarray(taus, dtype=np.float64)

@@ -41,7 +41,11 @@ def align(
     for i, curve in enumerate(curves):
         if not len(curve):
             continue
-        idx = np.clip(np.searchsorted(curve.steps, grid), 1, len(curve) - 1) if len(curve) > 1 else np.zeros(grid.size, int)
+        idx = (
+            np.clip(np.searchsorted(curve.steps, grid), 1, len(curve) - 1)
+            if len(curve) > 1
+            else np.zeros(grid.size, int)
+        )
         if len(curve) > 1:
             left = idx - 1
             idx = np.where(np.abs(curve.steps[left] - grid) <= np.abs(curve.steps[idx] - grid), left, idx)

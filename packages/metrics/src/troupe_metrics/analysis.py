@@ -41,7 +41,9 @@ def _aligned_curves(runs: RunSet, metric: str) -> tuple[np.ndarray, list[Curve]]
     return grid, [Curve(grid, v[keep]) for v in values]
 
 
-def metric_value(name: str, curves: list[Curve], grid: np.ndarray, dt_window: int = 4, alpha: float = 0.05) -> np.ndarray:
+def metric_value(
+    name: str, curves: list[Curve], grid: np.ndarray, dt_window: int = 4, alpha: float = 0.05
+) -> np.ndarray:
     """One metric for the runs of one (task, algorithm): per run (DT, SRT, LRT) or one value (DR, RR)."""
     spacing = float(np.median(np.diff(grid)))
     if name == "DT":
@@ -59,6 +61,26 @@ def metric_value(name: str, curves: list[Curve], grid: np.ndarray, dt_window: in
     if name == "RR":
         return np.array([np.median(reliability.risk_across_runs(curves, alpha, grid, spacing, None, "curve_range"))])
     raise ValueError(f"unknown reliability metric {name!r}; metrics are {METRICS}")
+
+
+def _across_run_samples(name: str, curves: list[Curve], idx: np.ndarray, alpha: float = 0.05) -> np.ndarray:
+    """DR or RR recomputed on resampled runs, vectorised: ``idx`` is ``(n_samples, n_runs)``; returns ``(n_samples,)``.
+
+    The same computation as :func:`metric_value` (the curves are aligned, so the
+    nearest step is the eval point itself).
+    """
+    values = np.stack([c.values for c in curves])  # runs x points
+    ranges = np.array([reliability._baseline(c, "curve_range") for c in curves])
+    if name == "DR":
+        raw_ranges = np.array([reliability.curve_range(c) for c in curves])
+        sample = values[idx]  # samples x runs x points
+        q75, q25 = np.percentile(sample, [75, 25], axis=1)
+        return np.median(q75 - q25, axis=1) / np.median(raw_ranges[idx], axis=1)
+    scaled = (values / ranges[:, None])[idx]
+    var = np.percentile(scaled, 100 * alpha, axis=1)  # samples x points
+    tail = (scaled <= var[:, None, :]) | np.isclose(scaled, var[:, None, :], rtol=1e-12, atol=0.0)
+    cvar = (scaled * tail).sum(axis=1) / tail.sum(axis=1)
+    return np.median(cvar, axis=1)
 
 
 def reliability_analysis(
@@ -87,14 +109,14 @@ def reliability_analysis(
         mean_ranks[name] = ranking.mean_ranks(table, bigger)
         intervals[name] = {}
         for algorithm in table:
-            recompute, n_runs = None, None
+            resampled = None
             if name in ("DR", "RR"):
-                def recompute(task, idx, algorithm=algorithm, name=name):
-                    grid, curves = curves_of[(task, algorithm)]
-                    return metric_value(name, [curves[i] for i in idx], grid, dt_window)
-
-                n_runs = {task: len(curves_of[(task, algorithm)][1]) for task in table[algorithm]}
+                resampled = {}
+                for task in table[algorithm]:
+                    curves = curves_of[(task, algorithm)][1]
+                    idx = rng.integers(0, len(curves), size=(n_bootstrap, len(curves)))
+                    resampled[task] = _across_run_samples(name, curves, idx)[:, None]
             intervals[name][algorithm] = ranking.bootstrap_mean_rank(
-                table, algorithm, bigger, n_bootstrap, seed=rng, recompute=recompute, n_runs=n_runs
+                table, algorithm, bigger, n_bootstrap, seed=rng, resampled=resampled
             )
     return ReliabilityResult(values, mean_ranks, intervals)

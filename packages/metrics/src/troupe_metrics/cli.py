@@ -1,7 +1,7 @@
 """``troupe-metrics``: the paper's tables, reliability rankings and figures from logs.
 
-    troupe-metrics report results/sacred --out report/
-    troupe-metrics report runs.csv other_tool/ --metric win_rate --format auto
+troupe-metrics report results/sacred --out report/
+troupe-metrics report runs.csv other_tool/ --metric win_rate --format auto
 """
 
 from __future__ import annotations
@@ -22,7 +22,8 @@ from troupe_metrics.writers import _atomic_write, write_csv
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="troupe-metrics",
-        description="Evaluation and reliability metrics of Papoudakis et al. on EPyMARL, SB3, TensorBoard, marl-eval or CSV logs.",
+        description="Evaluation and reliability metrics of Papoudakis et al. "
+        "on EPyMARL, SB3, TensorBoard, marl-eval or CSV logs.",
     )
     parser.add_argument("--version", action="version", version=f"troupe-metrics {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -86,7 +87,9 @@ def _report(args: argparse.Namespace) -> int:
     out = args.out
     for name, estimates in outputs.items():
         _atomic_write(out / f"{name}.md", tables.to_markdown(estimates, decimals=args.decimals))
-        _atomic_write(out / f"{name}.tex", tables.to_latex(estimates, decimals=args.decimals, caption=name.replace("_", " ")))
+        _atomic_write(
+            out / f"{name}.tex", tables.to_latex(estimates, decimals=args.decimals, caption=name.replace("_", " "))
+        )
         _atomic_write(out / f"{name}.csv", tables.to_csv(estimates))
     _atomic_write(out / "normalised_returns.csv", tables.to_csv(normalised))
     if reliability is not None:

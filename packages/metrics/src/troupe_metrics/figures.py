@@ -97,11 +97,15 @@ def ranking_bars(
     return _save(fig, path)
 
 
-def interval_plot(points: Mapping[str, np.ndarray], intervals: Mapping[str, np.ndarray], metric_names: Sequence[str], path=None):
+def interval_plot(
+    points: Mapping[str, np.ndarray], intervals: Mapping[str, np.ndarray], metric_names: Sequence[str], path=None
+):
     """Point estimates and intervals per algorithm for each aggregate (rliable's ``plot_interval_estimates``)."""
     plt = _plt()
     algos = list(points)
-    fig, axes = plt.subplots(1, len(metric_names), figsize=(3 * len(metric_names), 0.5 + 0.45 * len(algos)), squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(metric_names), figsize=(3 * len(metric_names), 0.5 + 0.45 * len(algos)), squeeze=False
+    )
     for m, (ax, name) in enumerate(zip(axes[0], metric_names)):
         for i, algo in enumerate(algos):
             lo, hi = intervals[algo][0][m], intervals[algo][1][m]
@@ -113,7 +117,9 @@ def interval_plot(points: Mapping[str, np.ndarray], intervals: Mapping[str, np.n
     return _save(fig, path)
 
 
-def performance_profile_plot(taus, profiles: Mapping[str, np.ndarray], bands: Mapping[str, np.ndarray] | None = None, path=None):
+def performance_profile_plot(
+    taus, profiles: Mapping[str, np.ndarray], bands: Mapping[str, np.ndarray] | None = None, path=None
+):
     """Fraction of runs above each normalised score threshold, with bootstrap bands."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5, 3.5))

@@ -89,7 +89,9 @@ def max_returns(runs: RunSet, metric: str = "return") -> dict[tuple[str, str], E
     return out
 
 
-def average_returns(runs: RunSet, metric: str = "return", select_by: str | None = None) -> dict[tuple[str, str], Estimate]:
+def average_returns(
+    runs: RunSet, metric: str = "return", select_by: str | None = None
+) -> dict[tuple[str, str], Estimate]:
     """``{(task, algorithm): Estimate}`` of the paper's average returns (Table 4).
 
     The configuration is the one of :func:`max_returns` on ``select_by``

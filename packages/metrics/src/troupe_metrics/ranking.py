@@ -79,6 +79,16 @@ def _rng(seed: int | np.random.Generator | None) -> np.random.Generator:
     return seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
 
 
+def _sample_ranks(fixed: np.ndarray, samples: np.ndarray, bigger_is_better: bool) -> np.ndarray:
+    """Ranks of each row of ``samples`` among ``fixed`` plus that row; shape of ``samples``."""
+    n = samples.shape[0]
+    combined = np.concatenate([np.broadcast_to(fixed, (n, fixed.size)), samples], axis=1)
+    r = stats.rankdata(combined, axis=1)
+    if bigger_is_better:
+        r = combined.shape[1] + 1 - r
+    return r[:, fixed.size :]
+
+
 def bootstrap_mean_rank(
     values: Values,
     algorithm: str,
@@ -86,28 +96,30 @@ def bootstrap_mean_rank(
     n_samples: int = 1000,
     alpha: float = 0.05,
     seed: int | np.random.Generator | None = 0,
-    recompute: Callable[[str, np.ndarray], np.ndarray] | None = None,
-    n_runs: Mapping[str, int] | None = None,
+    resampled: Mapping[str, np.ndarray] | None = None,
 ) -> np.ndarray:
     """``[lower, upper]`` percentile interval of ``algorithm``'s mean rank.
 
-    Per-run metrics: resample that algorithm's runs with replacement within
-    each task and re-rank against the others.  Across-run metrics need the
-    metric recomputed on resampled runs: pass ``recompute(task, run_indices)``
-    returning the algorithm's value for those runs, and ``n_runs[task]``.
+    Per-run metrics: the algorithm's runs are resampled with replacement
+    within each task and re-ranked against the other algorithms.  Across-run
+    metrics must be recomputed on resampled runs: pass ``resampled[task]``,
+    an ``(n_samples, k)`` array of the algorithm's values, one row per resample.
     """
     rng = _rng(seed)
-    dist = np.empty(n_samples)
-    for k in range(n_samples):
-        sample = {a: dict(per_task) for a, per_task in values.items()}
-        for task, v in values[algorithm].items():
-            if recompute is None:
-                v = np.atleast_1d(v)
-                sample[algorithm][task] = v[rng.integers(0, v.size, v.size)]
-            else:
-                n = (n_runs or {})[task]
-                sample[algorithm][task] = recompute(task, rng.integers(0, n, n))
-        dist[k] = mean_ranks(sample, bigger_is_better)[algorithm]
+    total = np.zeros(n_samples)
+    count = 0
+    for task in _tasks(values):
+        own = np.atleast_1d(np.asarray(values[algorithm][task], dtype=np.float64))
+        others = [np.atleast_1d(np.asarray(values[a][task], dtype=np.float64)) for a in values if a != algorithm]
+        fixed = np.concatenate(others) if others else np.zeros(0)
+        if resampled is None:
+            samples = own[rng.integers(0, own.size, size=(n_samples, own.size))]
+        else:
+            samples = np.asarray(resampled[task], dtype=np.float64).reshape(n_samples, -1)
+        r = _sample_ranks(fixed, samples, bigger_is_better)
+        total += r.sum(axis=1)
+        count += r.shape[1]
+    dist = total / count
     return np.percentile(dist, [100 * alpha / 2, 100 * (1 - alpha / 2)])
 
 
@@ -137,26 +149,31 @@ def permutation_test(
     rng = _rng(seed)
     r = ranks(values, bigger_is_better)
     observed = np.mean(np.concatenate(list(r[second].values()))) - np.mean(np.concatenate(list(r[first].values())))
-    null = np.empty(n_permutations)
-    for k in range(n_permutations):
-        a_parts, b_parts = [], []
-        for task in r[first]:
-            if recompute is None:
-                pooled = np.concatenate([r[first][task], r[second][task]])
-                perm = rng.permutation(pooled)
-                a_parts.append(perm[: r[first][task].size])
-                b_parts.append(perm[r[first][task].size :])
-            else:
-                n1 = np.atleast_1d(values[first][task]).size
-                n2 = np.atleast_1d(values[second][task]).size
-                order = rng.permutation(n1 + n2)
-                v1, v2 = recompute(task, order[:n1], order[n1:])
-                sample = {a: dict(per_task) for a, per_task in values.items()}
-                sample[first][task], sample[second][task] = v1, v2
-                rr = ranks(sample, bigger_is_better)
-                a_parts.append(rr[first][task])
-                b_parts.append(rr[second][task])
-        null[k] = np.mean(np.concatenate(b_parts)) - np.mean(np.concatenate(a_parts))
+    sum_a = np.zeros(n_permutations)
+    sum_b = np.zeros(n_permutations)
+    n_a = n_b = 0
+    for task in r[first]:
+        k1 = r[first][task].size
+        if recompute is None:
+            pooled = np.concatenate([r[first][task], r[second][task]])
+            order = np.argsort(rng.random((n_permutations, pooled.size)), axis=1)
+            perm = pooled[order]
+            sum_a += perm[:, :k1].sum(axis=1)
+            sum_b += perm[:, k1:].sum(axis=1)
+            n_a, n_b = n_a + k1, n_b + pooled.size - k1
+            continue
+        n1 = np.atleast_1d(values[first][task]).size
+        n2 = np.atleast_1d(values[second][task]).size
+        for k in range(n_permutations):
+            order = rng.permutation(n1 + n2)
+            v1, v2 = recompute(task, order[:n1], order[n1:])
+            sample = {a: dict(per_task) for a, per_task in values.items()}
+            sample[first][task], sample[second][task] = v1, v2
+            rr = ranks(sample, bigger_is_better)
+            sum_a[k] += rr[first][task].sum()
+            sum_b[k] += rr[second][task].sum()
+        n_a, n_b = n_a + n1, n_b + n2
+    null = sum_b / n_b - sum_a / n_a
     p = float(np.mean(np.abs(null) >= abs(observed) - 1e-12))
     return Comparison(first, second, float(observed), p)
 

@@ -9,12 +9,14 @@ name beside the paper's:
 |---|---|---|---|---|
 | Dispersion across Time (DT) | :func:`dispersion_across_time` | ``IqrWithinRuns`` | runs x eval points | smaller |
 | Short-term Risk across Time (SRT) | :func:`short_term_risk` | ``LowerCVaROnDiffs`` | runs | bigger |
-| Long-term Risk across Time (LRT) | :func:`long_term_risk` | ``UpperCVaROnDrawdown`` (``tail="lower"``: ``LowerCVaROnDrawdown``) | runs | smaller |
+| Long-term Risk across Time (LRT) | :func:`long_term_risk` | ``UpperCVaROnDrawdown`` [1] | runs | smaller |
 | Dispersion across Runs (DR) | :func:`dispersion_across_runs` | ``IqrAcrossRuns`` | eval points | smaller |
 | Risk across Runs (RR) | :func:`risk_across_runs` | ``LowerCVaROnAcross`` | eval points | bigger |
 | Dispersion across rollouts | :func:`dispersion_across_rollouts` | ``IqrAcrossRollouts`` | rollout sets | smaller |
 | Risk across rollouts | :func:`risk_across_rollouts` | ``LowerCVaRAcrossRollouts`` | rollout sets | bigger |
 | Median performance | :func:`median_performance` | ``MedianPerfDuringTraining`` | runs x eval points | bigger |
+
+[1] ``tail="lower"`` gives ``LowerCVaROnDrawdown``.
 
 Where the reference is degenerate we differ, on purpose:
 
@@ -77,7 +79,10 @@ def drawdown(values: np.ndarray) -> np.ndarray:
 
 
 def cvar(values: np.ndarray, alpha: float = 0.05, tail: str = "lower") -> float:
-    """Mean of the ``alpha`` tail: values at or below the ``100 alpha`` percentile (or at or above ``100 (1 - alpha)``)."""
+    """Mean of the ``alpha`` tail: values at or below the ``100 alpha`` percentile.
+
+    ``tail="upper"``: values at or above the ``100 (1 - alpha)`` percentile.
+    """
     x = np.asarray(values, dtype=np.float64).reshape(-1)
     if x.size == 0:
         raise ValueError("CVaR of no values")
@@ -94,8 +99,17 @@ def cvar(values: np.ndarray, alpha: float = 0.05, tail: str = "lower") -> float:
     return float(kept.mean())
 
 
+def iqr(values: np.ndarray, axis: int | None = None) -> np.ndarray | float:
+    """75th minus 25th percentile, linear interpolation (``scipy.stats.iqr``'s default, at numpy's speed)."""
+    q75, q25 = np.percentile(values, [75, 25], axis=axis)
+    return q75 - q25
+
+
 def lowpass_filter(curve: Curve, threshold: float) -> Curve:
-    """8th-order Butterworth, forward and backward (the reference's ``lowpass_filter``); ``threshold`` is a fraction of Nyquist."""
+    """8th-order Butterworth run forward and backward (the reference's ``lowpass_filter``).
+
+    ``threshold`` is the cut-off as a fraction of the Nyquist frequency, per sample.
+    """
     b, a = signal.butter(8, threshold)
     y = curve.values
     return Curve(curve.steps, signal.filtfilt(b, a, y, padlen=min(len(y) - 1, 3 * max(len(a), len(b)))))
@@ -157,7 +171,9 @@ def across_runs(
             if window is None:
                 hit = np.flatnonzero(c.steps == e)
                 if not hit.size:
-                    raise ValueError(f"run {i} has no value at eval point {e:g}; give a window_size to use the nearest step")
+                    raise ValueError(
+                        f"run {i} has no value at eval point {e:g}; give a window_size to use the nearest step"
+                    )
                 out[i, k] = c.values[hit[0]]
             else:
                 j = int(np.argmin(np.abs(c.steps - e)))
@@ -176,29 +192,35 @@ def dispersion_across_time(
 ) -> np.ndarray:
     """DT: IQR of the differenced curve in a trailing window at each eval point (``runs x points``).
 
-    ``window_size=None`` takes the whole run, so the value is for the last point;
-    ``baseline="curve_range"`` divides by each run's ``curve_range`` of the raw curve.
+    ``window_size=None`` spans all the steps the (differenced) curves share, so
+    there is one value, at the last shared step; ``eval_points=None`` takes every
+    shared step with a full window before it.  ``baseline="curve_range"`` divides
+    by each run's ``curve_range`` of the raw curve.
     The reference's example config uses a window one evaluation shorter than the
     raw-curve window (99 000 for 100 000) because differencing drops the first point.
     """
     raw = _as_curves(curves)
     diffs = [differences(c) for c in raw]
-    out = []
-    for c, d in zip(raw, diffs):
-        w = window_size if window_size is not None else d.steps[-1] - d.steps[0] + 1
-        points = valid_eval_points([d], w) if eval_points is None else np.asarray(eval_points, dtype=np.float64)
-        values = _trailing_windows(d, points, w, stats.iqr)
-        out.append(values / _baseline(c, baseline))
-    return np.array(out) if eval_points is not None or window_size is None else _ragged(out)
+    window, points = _window_and_points(diffs, window_size, eval_points)
+    return np.array([_trailing_windows(d, points, window, iqr) / _baseline(c, baseline) for c, d in zip(raw, diffs)])
 
 
-def _ragged(rows: list[np.ndarray]) -> np.ndarray:
-    if len({r.size for r in rows}) == 1:
-        return np.array(rows)
-    return np.array(rows, dtype=object)
+def _window_and_points(
+    curves: Sequence[Curve], window_size: float | None, eval_points: Sequence[float] | None
+) -> tuple[float, np.ndarray]:
+    """The reference's defaults: no window spans the steps all curves share; no eval points
+    means every shared step with a full window before it (so without a window, the last one)."""
+    if window_size is None:
+        common = valid_eval_points(curves, 1)
+        window_size = float(common[-1] - common[0] + 1)
+    if eval_points is None:
+        return window_size, valid_eval_points(curves, window_size)
+    return window_size, np.asarray(eval_points, dtype=np.float64)
 
 
-def short_term_risk(curves: Sequence[CurveLike], alpha: float = 0.05, baseline: str | float | None = None) -> np.ndarray:
+def short_term_risk(
+    curves: Sequence[CurveLike], alpha: float = 0.05, baseline: str | float | None = None
+) -> np.ndarray:
     """SRT: lower CVaR of the differences of each (baseline-normalised) curve, one value per run."""
     out = []
     for c in _as_curves(curves):
@@ -228,7 +250,7 @@ def dispersion_across_runs(
     """DR: IQR over runs at each eval point; ``"curve_range"`` divides by the runs' median curve range."""
     raw = _as_curves(curves)
     values = across_runs(raw, eval_points, window_size, lowpass_thresh)
-    result = stats.iqr(values, axis=0)
+    result = iqr(values, axis=0)
     if baseline == "curve_range":
         result = result / np.median([curve_range(c) for c in raw])
     elif baseline is not None:
@@ -256,8 +278,11 @@ def median_performance(
     eval_points: Sequence[float] | None = None,
     baseline: float | tuple[float, float] | None = None,
 ) -> np.ndarray:
-    """Median of the raw curve in a trailing window (``runs x points``); a float baseline divides, ``(lo, hi)`` band-normalises."""
-    out = []
+    """Median of the raw curve in a trailing window (``runs x points``).
+
+    A float ``baseline`` divides the values, ``(lo, hi)`` maps them to ``(v - lo) / (hi - lo)``.
+    """
+    scaled = []
     for c in _as_curves(curves):
         values = c.values
         if isinstance(baseline, tuple):
@@ -265,20 +290,28 @@ def median_performance(
             values = (values - lo) / (hi - lo)
         elif baseline is not None:
             values = values / baseline
-        scaled = Curve(c.steps, values)
-        w = window_size if window_size is not None else c.steps[-1] - c.steps[0] + 1
-        points = valid_eval_points([scaled], w) if eval_points is None else np.asarray(eval_points, dtype=np.float64)
-        out.append(_trailing_windows(scaled, points, w, np.median))
-    return np.array(out) if eval_points is not None or window_size is None else _ragged(out)
+        scaled.append(Curve(c.steps, values))
+    window, points = _window_and_points(scaled, window_size, eval_points)
+    return np.array([_trailing_windows(c, points, window, np.median) for c in scaled])
 
 
 # ----------------------------------------------------------------- offline metrics (fixed policy)
+def _returns(rollouts: np.ndarray) -> np.ndarray:
+    """A rollout set as 1-D returns (the reference's ``2 x n`` layout, index then returns, too)."""
+    r = np.asarray(rollouts, dtype=np.float64)
+    if r.ndim == 2 and r.shape[0] == 2:
+        r = r[1]
+    if r.ndim != 1 or r.size == 0:
+        raise ValueError(f"a rollout set must be returns (n,) or a 2 x n array (index, returns), got shape {r.shape}")
+    return r
+
+
 def dispersion_across_rollouts(rollout_sets: Sequence[np.ndarray], baseline: str | float | None = None) -> np.ndarray:
     """IQR of the returns in each rollout set; ``"median_perf"`` divides by the set's median."""
     out = []
     for returns in rollout_sets:
-        r = np.asarray(returns, dtype=np.float64).reshape(-1)
-        value = stats.iqr(r)
+        r = _returns(returns)
+        value = iqr(r)
         if baseline == "median_perf":
             value /= np.median(r)
         elif baseline is not None:
@@ -287,16 +320,18 @@ def dispersion_across_rollouts(rollout_sets: Sequence[np.ndarray], baseline: str
     return np.array(out)
 
 
-def risk_across_rollouts(rollout_sets: Sequence[np.ndarray], alpha: float = 0.05, baseline: str | float | None = None) -> np.ndarray:
-    """Lower CVaR of the returns in each rollout set, after dividing by the baseline."""
+def risk_across_rollouts(
+    rollout_sets: Sequence[np.ndarray], alpha: float = 0.05, baseline: str | float | None = None, tail: str = "lower"
+) -> np.ndarray:
+    """CVaR (lower by default) of the returns in each rollout set, after dividing by the baseline."""
     out = []
     for returns in rollout_sets:
-        r = np.asarray(returns, dtype=np.float64).reshape(-1)
+        r = _returns(returns)
         if baseline == "median_perf":
             r = r / np.median(r)
         elif baseline is not None:
             r = r / float(baseline)
-        out.append(cvar(r, alpha, "lower"))
+        out.append(cvar(r, alpha, tail))
     return np.array(out)
 
 

@@ -96,5 +96,7 @@ def to_csv(estimates: Table, algorithms: Sequence[str] | None = None, tasks: Seq
         for a in algos:
             e = estimates.get((task, a))
             if e is not None:
-                writer.writerow([task, a, repr(e.mean), repr(e.std), e.n, e.config_id, "" if e.step is None else repr(e.step)])
+                writer.writerow(
+                    [task, a, repr(e.mean), repr(e.std), e.n, e.config_id, "" if e.step is None else repr(e.step)]
+                )
     return buffer.getvalue()

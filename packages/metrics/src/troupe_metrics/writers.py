@@ -44,11 +44,24 @@ def write_csv(runs: Iterable[Run], path: str | os.PathLike[str], metrics: Iterab
             if wanted is not None and name not in wanted:
                 continue
             for step, value in zip(curve.steps, curve.values):
-                writer.writerow([run.algorithm, run.task, run.seed, run.config_id, run.env, repr(float(step)), name, repr(float(value))])
+                writer.writerow(
+                    [
+                        run.algorithm,
+                        run.task,
+                        run.seed,
+                        run.config_id,
+                        run.env,
+                        repr(float(step)),
+                        name,
+                        repr(float(value)),
+                    ]
+                )
     return _atomic_write(Path(path), buffer.getvalue())
 
 
-def write_marl_eval(runs: Iterable[Run], path: str | os.PathLike[str], metrics: Iterable[str] = ("return", "win_rate")) -> Path:
+def write_marl_eval(
+    runs: Iterable[Run], path: str | os.PathLike[str], metrics: Iterable[str] = ("return", "win_rate")
+) -> Path:
     """marl-eval JSON (``env -> task -> algorithm -> seed_<n> -> step_<k>``), per-episode lists where known."""
     data: dict = {}
     for run in runs:

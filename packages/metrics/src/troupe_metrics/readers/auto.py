@@ -29,7 +29,7 @@ def _is_sb3_file(path: Path) -> bool:
 
 def load_runs(
     paths: str | os.PathLike[str] | Iterable[str | os.PathLike[str]],
-    format: str = "auto",  # noqa: A002 - the name users know from the CLI
+    format: str = "auto",
     *,
     algorithm: str | None = None,
     task: str | None = None,

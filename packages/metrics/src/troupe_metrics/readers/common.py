@@ -34,8 +34,8 @@ def read_json(path: Path) -> Any:
     try:
         return json.loads(text)
     except json.JSONDecodeError as err:
-        where = "at the end, the file may be truncated" if err.pos >= len(text.rstrip()) - 1 else f"at line {err.lineno}"
-        raise LogFormatError(path, f"is not valid JSON ({err.msg} {where})") from None
+        hint = "; the file looks truncated" if not text.rstrip().endswith(("}", "]")) else ""
+        raise LogFormatError(path, f"is not valid JSON ({err.msg} at line {err.lineno}{hint})") from None
 
 
 def plain_number(value: Any, path: Path, what: str) -> float:

@@ -36,7 +36,9 @@ def looks_like_marl_eval(data: Any) -> bool:
 def read_marl_eval(path: Path) -> list[Run]:
     data = read_json(path)
     if not looks_like_marl_eval(data):
-        raise LogFormatError(path, "is not marl-eval JSON (env -> task -> algorithm -> seed -> step_<k> -> metric lists)")
+        raise LogFormatError(
+            path, "is not marl-eval JSON (env -> task -> algorithm -> seed -> step_<k> -> metric lists)"
+        )
     runs = []
     for env, tasks in data.items():
         for task, algos in tasks.items():
@@ -56,7 +58,9 @@ def _run(path: Path, env: str, task: str, algo: str, seed: str, steps: dict) -> 
     for key, record in steps.items():
         key = str(key).lower()
         if key == "absolute_metrics":
-            absolute = {m.lower(): _values(v, path, f"{where}/{key}/{m}") for m, v in record.items() if m.lower() not in IGNORED}
+            absolute = {
+                m.lower(): _values(v, path, f"{where}/{key}/{m}") for m, v in record.items() if m.lower() not in IGNORED
+            }
             continue
         match = re.fullmatch(r"step_(\d+)", key)
         if not match or not isinstance(record, dict):
@@ -64,7 +68,9 @@ def _run(path: Path, env: str, task: str, algo: str, seed: str, steps: dict) -> 
         keyed.append((int(match.group(1)), record))
     for index, record in sorted(keyed):
         record = {str(k).lower(): v for k, v in record.items()}
-        step = plain_number(record["step_count"], path, f"{where} step_count") if "step_count" in record else float(index)
+        step = (
+            plain_number(record["step_count"], path, f"{where} step_count") if "step_count" in record else float(index)
+        )
         for metric, value in record.items():
             if metric in IGNORED:
                 continue

@@ -17,7 +17,9 @@ from troupe_metrics.runs import Curve, Run
 
 
 def is_sacred_run(folder: Path) -> bool:
-    return (folder / "config.json").is_file() and ((folder / "metrics.json").is_file() or (folder / "info.json").is_file())
+    return (folder / "config.json").is_file() and (
+        (folder / "metrics.json").is_file() or (folder / "info.json").is_file()
+    )
 
 
 def read_sacred_run(folder: Path) -> Run:
@@ -43,7 +45,9 @@ def read_sacred_run(folder: Path) -> Run:
             if not isinstance(entry, dict) or "steps" not in entry or "values" not in entry:
                 raise LogFormatError(metrics_path, f"metric {key!r} has no 'steps' and 'values' lists")
             if len(entry["steps"]) != len(entry["values"]):
-                raise LogFormatError(metrics_path, f"metric {key!r}: {len(entry['steps'])} steps but {len(entry['values'])} values")
+                raise LogFormatError(
+                    metrics_path, f"metric {key!r}: {len(entry['steps'])} steps but {len(entry['values'])} values"
+                )
             steps = [plain_number(s, metrics_path, f"{key} step") for s in entry["steps"]]
             values = [plain_number(v, metrics_path, key) for v in entry["values"]]
             add_curve(curves, key, steps, values)
@@ -56,7 +60,12 @@ def read_sacred_run(folder: Path) -> Run:
             steps = info[f"{key}_T"]
             if len(steps) != len(values):
                 raise LogFormatError(info_path, f"{key!r}: {len(steps)} steps but {len(values)} values")
-            add_curve(curves, key, [plain_number(s, info_path, key) for s in steps], [plain_number(v, info_path, key) for v in values])
+            add_curve(
+                curves,
+                key,
+                [plain_number(s, info_path, key) for s in steps],
+                [plain_number(v, info_path, key) for v in values],
+            )
     if not curves:
         raise LogFormatError(folder, "is an empty run: no metric was logged")
     return Run(

@@ -45,7 +45,9 @@ def read_monitor(path: Path) -> tuple[dict[str, Curve], dict]:
                 returns.append(float(row["r"]))
                 lengths.append(float(row["l"]))
             except (TypeError, ValueError):
-                raise LogFormatError(path, f"line {line}: r={row.get('r')!r}, l={row.get('l')!r} are not numbers") from None
+                raise LogFormatError(
+                    path, f"line {line}: r={row.get('r')!r}, l={row.get('l')!r} are not numbers"
+                ) from None
     curves: dict[str, Curve] = {}
     if returns:
         add_curve(curves, "train_return", np.cumsum(lengths), returns)
@@ -97,7 +99,9 @@ def read_evaluations(path: Path) -> tuple[dict[str, Curve], dict[str, EpisodeRet
         with np.load(path, allow_pickle=False) as data:
             timesteps, results = data["timesteps"], data["results"]
     except KeyError as err:
-        raise LogFormatError(path, f"has no {err.args[0]!r} array; SB3's EvalCallback writes timesteps and results") from None
+        raise LogFormatError(
+            path, f"has no {err.args[0]!r} array; SB3's EvalCallback writes timesteps and results"
+        ) from None
     except (OSError, ValueError) as err:
         raise LogFormatError(path, f"is not a readable .npz file ({err})") from None
     results = np.asarray(results, dtype=np.float64)

@@ -29,21 +29,13 @@ def read_table(path: Path) -> list[Run]:
         except StopIteration:
             raise LogFormatError(path, "is empty") from None
         names = [h.strip().lower() for h in header]
-        step_col = next((names.index(a) for a in STEP_ALIASES if a in names), None)
-        missing = [c for c in ("algorithm", "task", "seed") if c not in names]
-        if step_col is None:
-            missing.append("step")
-        if missing:
-            raise LogFormatError(path, f"misses the column(s) {missing}; a CSV of runs needs {list(REQUIRED)}")
-        col = {c: names.index(c) for c in ("algorithm", "task", "seed")}
-        col["step"] = step_col
-        for c in OPTIONAL:
-            if c in names:
-                col[c] = names.index(c)
+        col, step_col = _columns(path, names)
         long = "metric" in names and "value" in names
         metric_cols = [] if long else [i for i, n in enumerate(names) if i not in col.values()]
         if not long and not metric_cols:
-            raise LogFormatError(path, "has no metric column: give 'metric' and 'value' (long) or one column per metric (wide)")
+            raise LogFormatError(
+                path, "has no metric column: give 'metric' and 'value' (long) or one column per metric (wide)"
+            )
         points: dict[tuple, dict[str, tuple[list[float], list[float]]]] = {}
         meta: dict[tuple, dict[str, str]] = {}
         for line, row in enumerate(reader, start=2):
@@ -51,7 +43,12 @@ def read_table(path: Path) -> list[Run]:
                 continue
             if len(row) != len(names):
                 raise LogFormatError(path, f"line {line} has {len(row)} cells, the header has {len(names)}")
-            key = (row[col["algorithm"]], row[col["task"]], row[col["seed"]], row[col["config"]] if "config" in col else "")
+            key = (
+                row[col["algorithm"]],
+                row[col["task"]],
+                row[col["seed"]],
+                row[col["config"]] if "config" in col else "",
+            )
             meta.setdefault(key, {"env": row[col["env"]] if "env" in col else ""})
             step = _number(row[col["step"]], path, line, names[step_col])
             series = points.setdefault(key, {})
@@ -76,8 +73,15 @@ def read_table(path: Path) -> list[Run]:
             add_curve(curves, metric, s, v)
         seed_value: int | str = int(seed) if seed.strip().lstrip("-").isdigit() else seed
         runs.append(
-            Run(algo, task, seed_value, curves, config={"config": config} if config else {},
-                env=meta[(algo, task, seed, config)]["env"], source=str(path))
+            Run(
+                algo,
+                task,
+                seed_value,
+                curves,
+                config={"config": config} if config else {},
+                env=meta[(algo, task, seed, config)]["env"],
+                source=str(path),
+            )
         )
     return runs
 
@@ -87,3 +91,19 @@ def _number(text: str, path: Path, line: int, column: str) -> float:
         return float(text)
     except ValueError:
         raise LogFormatError(path, f"line {line}, column {column!r}: {text!r} is not a number") from None
+
+
+def _columns(path: Path, names: list[str]) -> tuple[dict[str, int], int]:
+    """Positions of the key columns (``algorithm``, ``task``, ``seed``, ``step`` and the optional ones)."""
+    step_col = next((names.index(a) for a in STEP_ALIASES if a in names), None)
+    missing = [c for c in ("algorithm", "task", "seed") if c not in names]
+    if step_col is None:
+        missing.append("step")
+    if missing:
+        raise LogFormatError(path, f"misses the column(s) {missing}; a CSV of runs needs {list(REQUIRED)}")
+    col = {c: names.index(c) for c in ("algorithm", "task", "seed")}
+    col["step"] = step_col
+    for c in OPTIONAL:
+        if c in names:
+            col[c] = names.index(c)
+    return col, step_col
