@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from troupe_metrics import Curve, Run, RunSet, aggregates, load_runs
-from troupe_metrics.analysis import reliability_analysis
+from troupe_metrics.analysis import pairwise_comparisons, reliability_analysis
 from troupe_metrics.paper import average_returns, max_returns, normalised_returns
 from troupe_metrics.writers import write_csv
 
@@ -63,9 +63,13 @@ def main(argv: list[str] | None = None) -> None:
     maximum = timed("maximum returns", lambda: max_returns(runs))
     timed("average returns", lambda: average_returns(runs))
     timed("normalised returns", lambda: normalised_returns(runs))
-    timed(
+    result = timed(
         f"reliability analysis ({args.bootstrap} bootstraps)",
         lambda: reliability_analysis(runs, n_bootstrap=args.bootstrap),
+    )
+    timed(
+        f"pairwise permutation tests ({args.bootstrap} permutations)",
+        lambda: pairwise_comparisons(result, n_permutations=args.bootstrap),
     )
     tasks = list(dict.fromkeys(t for t, _ in maximum))
     scores = {a: np.stack([maximum[(t, a)].values for t in tasks], axis=1) for a in ALGORITHMS}

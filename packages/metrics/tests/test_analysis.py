@@ -203,13 +203,35 @@ def test_vectorised_across_run_bootstrap_equals_the_metric():
     from troupe_metrics.analysis import _across_run_samples, metric_value
 
     rng = np.random.default_rng(3)
-    grid = np.arange(0, 100, 10.0)
-    curves = [Curve(grid, np.cumsum(rng.normal(1, 1, grid.size))) for _ in range(6)]
-    idx = rng.integers(0, 6, size=(5, 6))
-    for name in ("DR", "RR"):
-        fast = _across_run_samples(name, curves, idx)
-        slow = [metric_value(name, [curves[i] for i in row], grid)[0] for row in idx]
-        np.testing.assert_allclose(fast, slow)
+    for n_points in (8, 15):  # all eval points, then every second one
+        grid = np.arange(n_points) * 10.0
+        curves = [Curve(grid, np.cumsum(rng.normal(1, 1, grid.size))) for _ in range(6)]
+        idx = rng.integers(0, 6, size=(5, 6))
+        for name in ("DR", "RR"):
+            fast = _across_run_samples(name, curves, idx)
+            slow = [metric_value(name, [curves[i] for i in row], grid)[0] for row in idx]
+            np.testing.assert_allclose(fast, slow)
+
+
+def test_pairwise_comparisons_find_the_clear_difference():
+    from troupe_metrics.analysis import pairwise_comparisons, reliability_analysis
+
+    rng = np.random.default_rng(0)
+    steps = np.arange(12) * 10.0
+    runs = RunSet(
+        [
+            Run(a, t, s, {"return": Curve(steps, np.cumsum(rng.normal(1, noise, 12)))}, config={"a": a})
+            for a, noise in (("calm", 0.05), ("wild", 2.0))
+            for t in ("x", "y", "z")
+            for s in range(6)
+        ]
+    )
+    result = reliability_analysis(runs, n_bootstrap=100, seed=0)
+    assert result.mean_ranks["DT"]["calm"] < result.mean_ranks["DT"]["wild"]
+    tests = pairwise_comparisons(result, n_permutations=200, seed=0)
+    ((dt, significant),) = tests["DT"]
+    assert dt.p_value < 0.01 and significant
+    assert set(tests) == {"DT", "SRT", "LRT", "DR", "RR"}
 
 
 def test_benjamini_yekutieli_thresholds():

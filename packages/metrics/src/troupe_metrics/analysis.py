@@ -5,14 +5,15 @@ Parameters are chosen from the data so that any logging interval works
 <99k steps): eval points are the runs' aligned evaluation steps, the DT
 window spans ``dt_window`` evaluations (on the differenced curve, so one
 evaluation shorter, as the reference's example config), the across-run
-window is one evaluation interval, and every metric uses the reference's
+window is one evaluation interval at every second evaluation (every one for
+runs of at most 10), and every metric uses the reference's
 ``curve_range`` baseline.  Each (task, algorithm) uses its best
 configuration (as for maximum returns).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -30,6 +31,7 @@ class ReliabilityResult:
     values: dict[str, dict[str, dict[str, np.ndarray]]]  # metric -> algorithm -> task -> values
     mean_ranks: dict[str, dict[str, float]]  # metric -> algorithm -> mean rank
     intervals: dict[str, dict[str, np.ndarray]]  # metric -> algorithm -> [lo, hi]
+    curves: dict[tuple[str, str], tuple[np.ndarray, list[Curve]]] = field(default_factory=dict, repr=False)
 
 
 def _aligned_curves(runs: RunSet, metric: str) -> tuple[np.ndarray, list[Curve]]:
@@ -39,6 +41,12 @@ def _aligned_curves(runs: RunSet, metric: str) -> tuple[np.ndarray, list[Curve]]
         raise ValueError(f"{runs.algorithms} on {runs.tasks}: fewer than 3 evaluations shared by every seed")
     grid = grid[keep]
     return grid, [Curve(grid, v[keep]) for v in values]
+
+
+def across_run_points(grid: np.ndarray) -> np.ndarray:
+    """Indices of the eval points of DR and RR: every second evaluation once there are more than 10
+    (the reference's example config takes 20 points over 2M steps evaluated every 50k), else all."""
+    return np.arange(1, grid.size, 2) if grid.size > 10 else np.arange(grid.size)
 
 
 def metric_value(
@@ -56,31 +64,63 @@ def metric_value(
         return reliability.short_term_risk(curves, alpha, baseline="curve_range")
     if name == "LRT":
         return reliability.long_term_risk(curves, alpha, baseline="curve_range")
+    points = grid[across_run_points(grid)]
     if name == "DR":
-        return np.array([np.median(reliability.dispersion_across_runs(curves, grid, spacing, None, "curve_range"))])
+        return np.array([np.median(reliability.dispersion_across_runs(curves, points, spacing, None, "curve_range"))])
     if name == "RR":
-        return np.array([np.median(reliability.risk_across_runs(curves, alpha, grid, spacing, None, "curve_range"))])
+        return np.array([np.median(reliability.risk_across_runs(curves, alpha, points, spacing, None, "curve_range"))])
     raise ValueError(f"unknown reliability metric {name!r}; metrics are {METRICS}")
 
 
-def _across_run_samples(name: str, curves: list[Curve], idx: np.ndarray, alpha: float = 0.05) -> np.ndarray:
-    """DR or RR recomputed on resampled runs, vectorised: ``idx`` is ``(n_samples, n_runs)``; returns ``(n_samples,)``.
+@dataclass(frozen=True)
+class _RunMatrix:
+    """The aligned runs of one (task, algorithm) as arrays, for vectorised resampling."""
+
+    values: np.ndarray  # runs x points
+    ranges: np.ndarray  # curve_range per run (0 replaced by 1, as the baseline does)
+    raw_ranges: np.ndarray  # curve_range per run
+
+    @classmethod
+    def of(cls, curves: list[Curve]) -> _RunMatrix:
+        """Values at the across-run eval points; curve ranges of the whole curves."""
+        raw = np.array([reliability.curve_range(c) for c in curves])
+        values = np.stack([c.values for c in curves])
+        return cls(values[:, across_run_points(curves[0].steps)], np.where(np.abs(raw) > 1e-12, raw, 1.0), raw)
+
+    def __add__(self, other: _RunMatrix) -> _RunMatrix:
+        return _RunMatrix(
+            np.concatenate([self.values, other.values]),
+            np.concatenate([self.ranges, other.ranges]),
+            np.concatenate([self.raw_ranges, other.raw_ranges]),
+        )
+
+
+def _quantile_last(sorted_values: np.ndarray, q: float) -> np.ndarray:
+    """Linear-interpolation quantile along the last axis of an array sorted along it (numpy's default method)."""
+    n = sorted_values.shape[-1]
+    pos = q * (n - 1)
+    lo = int(np.floor(pos))
+    hi = min(lo + 1, n - 1)
+    frac = pos - lo
+    return sorted_values[..., lo] * (1 - frac) + sorted_values[..., hi] * frac
+
+
+def _across_run_samples(name: str, runs: _RunMatrix | list[Curve], idx: np.ndarray, alpha: float = 0.05) -> np.ndarray:
+    """DR or RR recomputed on resampled runs, vectorised: ``idx`` is ``(n_samples, k)``; returns ``(n_samples,)``.
 
     The same computation as :func:`metric_value` (the curves are aligned, so the
     nearest step is the eval point itself).
     """
-    values = np.stack([c.values for c in curves])  # runs x points
-    ranges = np.array([reliability._baseline(c, "curve_range") for c in curves])
+    m = runs if isinstance(runs, _RunMatrix) else _RunMatrix.of(runs)
     if name == "DR":
-        raw_ranges = np.array([reliability.curve_range(c) for c in curves])
-        sample = values[idx]  # samples x runs x points
-        q75, q25 = np.percentile(sample, [75, 25], axis=1)
-        return np.median(q75 - q25, axis=1) / np.median(raw_ranges[idx], axis=1)
-    scaled = (values / ranges[:, None])[idx]
-    var = np.percentile(scaled, 100 * alpha, axis=1)  # samples x points
-    tail = (scaled <= var[:, None, :]) | np.isclose(scaled, var[:, None, :], rtol=1e-12, atol=0.0)
-    cvar = (scaled * tail).sum(axis=1) / tail.sum(axis=1)
-    return np.median(cvar, axis=1)
+        sample = np.sort(m.values.T[:, idx], axis=-1)  # points x samples x runs, sorted over runs
+        spread = _quantile_last(sample, 0.75) - _quantile_last(sample, 0.25)  # points x samples
+        return np.median(spread, axis=0) / np.median(m.raw_ranges[idx], axis=1)
+    scaled = np.sort((m.values / m.ranges[:, None]).T[:, idx], axis=-1)
+    var = _quantile_last(scaled, alpha)[..., None]  # points x samples x 1
+    tail = (scaled <= var) | (np.abs(scaled - var) <= 1e-12 * np.abs(var))
+    cvar = (scaled * tail).sum(axis=-1) / tail.sum(axis=-1)
+    return np.median(cvar, axis=0)
 
 
 def reliability_analysis(
@@ -100,6 +140,7 @@ def reliability_analysis(
         for name in METRICS:
             values[name].setdefault(algorithm, {})[task] = metric_value(name, curves, grid, dt_window)
     rng = np.random.default_rng(seed)
+    matrices = {key: _RunMatrix.of(curves) for key, (_, curves) in curves_of.items()}
     mean_ranks, intervals = {}, {}
     for name in METRICS:
         table = values[name]
@@ -113,10 +154,67 @@ def reliability_analysis(
             if name in ("DR", "RR"):
                 resampled = {}
                 for task in table[algorithm]:
-                    curves = curves_of[(task, algorithm)][1]
-                    idx = rng.integers(0, len(curves), size=(n_bootstrap, len(curves)))
-                    resampled[task] = _across_run_samples(name, curves, idx)[:, None]
+                    matrix = matrices[(task, algorithm)]
+                    n = matrix.values.shape[0]
+                    resampled[task] = _across_run_samples(name, matrix, rng.integers(0, n, size=(n_bootstrap, n)))[
+                        :, None
+                    ]
             intervals[name][algorithm] = ranking.bootstrap_mean_rank(
                 table, algorithm, bigger, n_bootstrap, seed=rng, resampled=resampled
             )
-    return ReliabilityResult(values, mean_ranks, intervals)
+    return ReliabilityResult(values, mean_ranks, intervals, curves_of)
+
+
+def pairwise_comparisons(
+    result: ReliabilityResult, n_permutations: int = 1000, seed: int = 0, alpha: float = 0.05
+) -> dict[str, list[tuple[ranking.Comparison, bool]]]:
+    """Permutation tests of every pair of algorithms per metric, with the reference's BY correction.
+
+    Returns ``{metric: [(comparison, significant), ...]}``.  Per-run metrics
+    permute the two algorithms' ranks within each task; DR and RR recompute
+    the metric on the two algorithms' runs pooled and split at random, which
+    needs both to share their evaluation steps (other pairs are left out).
+    """
+    rng = np.random.default_rng(seed)
+    out: dict[str, list[tuple[ranking.Comparison, bool]]] = {}
+    for name, table in result.values.items():
+        algos = list(table)
+        if len(algos) < 2:
+            continue
+        bigger = BIGGER_IS_BETTER[name]
+        tests = []
+        for i, first in enumerate(algos):
+            for second in algos[i + 1 :]:
+                if name in ("DR", "RR"):
+                    test = _across_run_permutation(name, table, result.curves, first, second, n_permutations, rng)
+                else:
+                    test = ranking.permutation_test(table, first, second, bigger, n_permutations, seed=rng)
+                if test is not None:
+                    tests.append(test)
+        significant = ranking.benjamini_yekutieli([t.p_value for t in tests], alpha)
+        out[name] = list(zip(tests, significant.tolist()))
+    return out
+
+
+def _across_run_permutation(name, table, curves_of, first, second, n_permutations, rng):
+    bigger = BIGGER_IS_BETTER[name]
+    mean = ranking.mean_ranks(table, bigger)
+    observed = mean[second] - mean[first]
+    tasks = sorted(table[first])
+    null = np.zeros(n_permutations)
+    for task in tasks:
+        grid_a, runs_a = curves_of[(task, first)]
+        grid_b, runs_b = curves_of[(task, second)]
+        if grid_a.shape != grid_b.shape or not np.allclose(grid_a, grid_b):
+            return None
+        pooled = _RunMatrix.of(runs_a) + _RunMatrix.of(runs_b)
+        order = np.argsort(rng.random((n_permutations, len(runs_a) + len(runs_b))), axis=1)
+        va = _across_run_samples(name, pooled, order[:, : len(runs_a)])
+        vb = _across_run_samples(name, pooled, order[:, len(runs_a) :])
+        fixed = np.concatenate(
+            [np.atleast_1d(table[a][task]) for a in table if a not in (first, second)] or [np.zeros(0)]
+        )
+        r = ranking.sample_ranks(fixed, np.stack([va, vb], axis=1), bigger)
+        null += (r[:, 1] - r[:, 0]) / len(tasks)
+    p = float(np.mean(np.abs(null) >= abs(observed) - 1e-12))
+    return ranking.Comparison(first, second, float(observed), p)

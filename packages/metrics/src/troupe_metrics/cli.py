@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from troupe_metrics import __version__, aggregates, tables
-from troupe_metrics.analysis import METRICS, reliability_analysis
+from troupe_metrics.analysis import METRICS, pairwise_comparisons, reliability_analysis
 from troupe_metrics.paper import average_returns, max_returns, normalised_returns
 from troupe_metrics.readers import FORMATS, LogFormatError, load_runs
 from troupe_metrics.writers import _atomic_write, write_csv
@@ -79,9 +79,13 @@ def _report(args: argparse.Namespace) -> int:
             reliability = reliability_analysis(runs, args.metric, n_bootstrap=args.bootstrap, seed=args.seed)
         except ValueError as err:
             print(f"(no reliability ranking: {err})\n")
+    comparisons = None
     if reliability is not None:
         print("## Reliability: mean rank per metric (1 = best), 95% bootstrap interval\n")
         print(_ranking_markdown(reliability))
+        comparisons = pairwise_comparisons(reliability, n_permutations=args.bootstrap, seed=args.seed)
+        print("## Pairwise permutation tests: p-values (* significant after Benjamini-Yekutieli, alpha 0.05)\n")
+        print(_comparisons_markdown(comparisons))
     if args.out is None:
         return 0
     out = args.out
@@ -93,7 +97,9 @@ def _report(args: argparse.Namespace) -> int:
         _atomic_write(out / f"{name}.csv", tables.to_csv(estimates))
     _atomic_write(out / "normalised_returns.csv", tables.to_csv(normalised))
     if reliability is not None:
-        _atomic_write(out / "reliability.md", _ranking_markdown(reliability))
+        _atomic_write(
+            out / "reliability.md", _ranking_markdown(reliability) + "\n" + _comparisons_markdown(comparisons)
+        )
     write_csv(runs, out / "runs.csv", metrics=[args.metric])
     if not args.no_figures:
         _figures(runs, args, normalised, reliability, out)
@@ -111,6 +117,19 @@ def _ranking_markdown(result) -> str:
             lo, hi = result.intervals[m][a]
             cells.append(f"{result.mean_ranks[m][a]:.2f} [{lo:.2f}, {hi:.2f}]")
         lines.append(f"| {a} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _comparisons_markdown(comparisons) -> str:
+    metrics = [m for m in METRICS if m in comparisons]
+    pairs = list(dict.fromkeys((c.first, c.second) for m in metrics for c, _ in comparisons[m]))
+    lines = ["| pair | " + " | ".join(metrics) + " |", "|---|" + "---|" * len(metrics)]
+    for pair in pairs:
+        cells = []
+        for m in metrics:
+            hit = [(c, sig) for c, sig in comparisons[m] if (c.first, c.second) == pair]
+            cells.append("n/a" if not hit else f"{hit[0][0].p_value:.3f}{'*' if hit[0][1] else ''}")
+        lines.append(f"| {pair[0]} vs {pair[1]} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 

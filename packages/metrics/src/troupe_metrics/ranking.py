@@ -79,7 +79,7 @@ def _rng(seed: int | np.random.Generator | None) -> np.random.Generator:
     return seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
 
 
-def _sample_ranks(fixed: np.ndarray, samples: np.ndarray, bigger_is_better: bool) -> np.ndarray:
+def sample_ranks(fixed: np.ndarray, samples: np.ndarray, bigger_is_better: bool) -> np.ndarray:
     """Ranks of each row of ``samples`` among ``fixed`` plus that row; shape of ``samples``."""
     n = samples.shape[0]
     combined = np.concatenate([np.broadcast_to(fixed, (n, fixed.size)), samples], axis=1)
@@ -116,7 +116,7 @@ def bootstrap_mean_rank(
             samples = own[rng.integers(0, own.size, size=(n_samples, own.size))]
         else:
             samples = np.asarray(resampled[task], dtype=np.float64).reshape(n_samples, -1)
-        r = _sample_ranks(fixed, samples, bigger_is_better)
+        r = sample_ranks(fixed, samples, bigger_is_better)
         total += r.sum(axis=1)
         count += r.shape[1]
     dist = total / count
