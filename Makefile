@@ -13,13 +13,16 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 # the packages and their run-time extras
-$(VENV)/.installed-run: $(BIN)/python packages/envs/pyproject.toml packages/metrics/pyproject.toml
-	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render]" -e "packages/metrics[plot]"
+# torch first, pinned to the CPU wheel: an unpinned torch would pull a multi-GB CUDA build
+$(VENV)/.installed-run: $(BIN)/python packages/envs/pyproject.toml packages/metrics/pyproject.toml packages/baselines/pyproject.toml
+	$(BIN)/pip install $(PIP_FLAGS) "torch==2.13.0"
+	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render]" -e "packages/metrics[plot]" -e packages/baselines
 	touch $@
 
 # plus the test extras and dev tools
 $(VENV)/.installed-test: $(VENV)/.installed-run pyproject.toml
-	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render,test]" -e "packages/metrics[plot,test]" "ruff>=0.6" "pytest-xdist>=3"
+	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render,test]" -e "packages/metrics[plot,test]" \
+		-e "packages/baselines[test]" "ruff>=0.6" "pytest-xdist>=3"
 	touch $@
 
 demo: $(VENV)/.installed-run

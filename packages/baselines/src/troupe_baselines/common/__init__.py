@@ -1,0 +1,1 @@
+"""The parts every algorithm shares: env adapter, buffers, networks, mixers, the base class."""

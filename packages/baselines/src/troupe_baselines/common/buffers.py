@@ -1,0 +1,124 @@
+"""The episode replay buffer: ``[episode, time, agent, ...]`` arrays, stored compactly.
+
+Observations and states are kept as ``int8``/``uint8`` while every value stored
+so far is an integer in that range (LBF and RWARE observations are), and the
+whole buffer switches to ``float32`` the first time one is not, so storage is
+always exact.  Action masks are bit-packed, actions stored as ``uint8``.
+Episodes are padded to ``episode_limit`` with ``filled`` marking real steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class EpisodeBatch:
+    """A sample of episodes as numpy arrays (``obs`` etc. have ``T + 1`` time steps)."""
+
+    obs: np.ndarray  # [B, T+1, N, D] float32
+    state: np.ndarray  # [B, T+1, S] float32
+    avail: np.ndarray  # [B, T+1, N, A] bool
+    actions: np.ndarray  # [B, T, N] int64
+    reward: np.ndarray  # [B, T] float32
+    terminated: np.ndarray  # [B, T] bool
+    filled: np.ndarray  # [B, T] bool
+
+
+def _dtype_for(lo: float, hi: float, integral: bool) -> np.dtype:
+    """The smallest exact dtype for values in ``[lo, hi]``."""
+    if integral and lo >= 0 and hi <= 255:
+        return np.dtype(np.uint8)
+    if integral and lo >= -128 and hi <= 127:
+        return np.dtype(np.int8)
+    return np.dtype(np.float32)
+
+
+class EpisodeReplayBuffer:
+    """A ring buffer of ``capacity`` episodes."""
+
+    def __init__(self, capacity: int, episode_limit: int, n_agents: int, obs_dim: int, state_dim: int, n_actions: int):
+        if capacity < 1:
+            raise ValueError(f"buffer capacity must be >= 1 episode, got {capacity}")
+        self.capacity, self.limit = capacity, episode_limit
+        T = episode_limit
+        self.obs = np.zeros((capacity, T + 1, n_agents, obs_dim), np.uint8)
+        self.state = np.zeros((capacity, T + 1, state_dim), np.uint8)
+        self.n_actions = n_actions
+        self.avail = np.zeros((capacity, T + 1, n_agents, (n_actions + 7) // 8), np.uint8)  # bit-packed masks
+        self.actions = np.zeros((capacity, T, n_agents), np.uint8 if n_actions <= 256 else np.int64)
+        self.reward = np.zeros((capacity, T), np.float32)
+        self.terminated = np.zeros((capacity, T), bool)
+        self.filled = np.zeros((capacity, T), bool)
+        self.pos = 0
+        self.size = 0
+        self._ranges = {"obs": [0.0, 0.0, True], "state": [0.0, 0.0, True]}  # min, max, all integers so far
+
+    def _store(self, name: str, index: int, values: np.ndarray) -> None:
+        seen = self._ranges[name]
+        if values.size:
+            seen[0], seen[1] = min(seen[0], float(values.min())), max(seen[1], float(values.max()))
+            seen[2] = seen[2] and bool(np.array_equal(values, np.round(values)))
+        wanted = _dtype_for(*seen)
+        current = getattr(self, name)
+        if wanted != current.dtype:  # every stored value fits the new dtype exactly
+            current = current.astype(wanted)
+            setattr(self, name, current)
+        current[index, : values.shape[0]] = values
+
+    def add(self, obs, state, avail, actions, reward, terminated) -> None:
+        """Add one episode: ``obs``/``state``/``avail`` have ``t + 1`` steps, the others ``t``."""
+        t = actions.shape[0]
+        if t > self.limit:
+            raise ValueError(f"episode of {t} steps is longer than the buffer's episode limit {self.limit}")
+        i = self.pos
+        for name in ("obs", "state", "avail", "actions", "reward", "terminated", "filled"):
+            getattr(self, name)[i] = 0
+        self._store("obs", i, obs)
+        self._store("state", i, state)
+        self.avail[i, : t + 1] = np.packbits(np.asarray(avail, dtype=bool), axis=-1)
+        self.actions[i, :t] = actions
+        self.reward[i, :t] = reward
+        self.terminated[i, :t] = terminated
+        self.filled[i, :t] = True
+        self.pos = (self.pos + 1) % self.capacity
+        self.size = min(self.size + 1, self.capacity)
+
+    def can_sample(self, batch_size: int) -> bool:
+        return self.size >= batch_size
+
+    def sample(self, batch_size: int, rng: np.random.Generator) -> EpisodeBatch:
+        idx = rng.choice(self.size, size=batch_size, replace=False)
+        t = int(self.filled[idx].sum(axis=1).max())  # trim to the longest sampled episode
+        return EpisodeBatch(
+            obs=self.obs[idx, : t + 1].astype(np.float32),
+            state=self.state[idx, : t + 1].astype(np.float32),
+            avail=np.unpackbits(self.avail[idx, : t + 1], axis=-1, count=self.n_actions).astype(bool),
+            actions=self.actions[idx, :t].astype(np.int64),
+            reward=self.reward[idx, :t],
+            terminated=self.terminated[idx, :t],
+            filled=self.filled[idx, :t],
+        )
+
+    @property
+    def nbytes(self) -> int:
+        return sum(
+            getattr(self, n).nbytes for n in ("obs", "state", "avail", "actions", "reward", "terminated", "filled")
+        )
+
+    def bytes_per_episode(self) -> float:
+        return self.nbytes / self.capacity
+
+    def float32_bytes_per_episode(self) -> float:
+        """What one episode would take with every array stored as float32 (the usual layout)."""
+        sizes = [getattr(self, n)[0].size for n in ("obs", "state", "actions", "reward", "terminated", "filled")]
+        return 4.0 * (sum(sizes) + self.avail[0, ..., 0].size * self.n_actions)
+
+    def __repr__(self) -> str:
+        return (
+            f"EpisodeReplayBuffer({self.size}/{self.capacity} episodes, obs {self.obs.dtype}, "
+            f"{self.nbytes / 2**20:.1f} MiB, "
+            f"{self.bytes_per_episode() / self.float32_bytes_per_episode():.0%} of float32)"
+        )

@@ -1,0 +1,143 @@
+"""Any PettingZoo ``ParallelEnv`` as batched arrays with an explicit agent axis.
+
+Observations are flattened and zero-padded to the longest agent observation,
+action sets padded to the largest ``Discrete`` space (padding is masked out),
+as EPyMARL does.  Masks come from ``infos[agent]["action_mask"]`` or a dict
+observation's ``"action_mask"``.  The global state is ``env.state()`` when the
+env declares a ``state_space``, otherwise the concatenated padded
+observations.  An agent that leaves before the episode ends reads as zeros and
+may only take action 0.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+
+def _obs_part(obs: Any) -> np.ndarray:
+    if isinstance(obs, dict):
+        obs = obs["observation"]
+    return np.asarray(obs, dtype=np.float32).reshape(-1)
+
+
+def _space_obs(space: spaces.Space) -> spaces.Space:
+    if isinstance(space, spaces.Dict) and "observation" in space.spaces:
+        return space.spaces["observation"]
+    return space
+
+
+def episode_limit_of(env: ParallelEnv) -> int | None:
+    for target in (env, getattr(env, "unwrapped", None), getattr(env, "env", None)):
+        limit = getattr(target, "max_cycles", None)
+        if isinstance(limit, int) and limit > 0:
+            return limit
+    return None
+
+
+class MultiAgentEnvAdapter:
+    """Steps ``n_envs`` copies of a PettingZoo parallel env together; arrays are ``[env, agent, ...]``."""
+
+    def __init__(self, env_fns: Sequence[Callable[[], ParallelEnv]] | ParallelEnv, episode_limit: int | None = None):
+        if isinstance(env_fns, ParallelEnv):
+            envs = [env_fns]
+        else:
+            envs = [fn() for fn in env_fns]
+        if not envs:
+            raise ValueError("the adapter needs at least one env")
+        self.envs = envs
+        first = envs[0]
+        self.agents = list(first.possible_agents)
+        self.n_agents = len(self.agents)
+        obs_spaces = [_space_obs(first.observation_space(a)) for a in self.agents]
+        act_spaces = [first.action_space(a) for a in self.agents]
+        for agent, space in zip(self.agents, act_spaces):
+            if not isinstance(space, spaces.Discrete):
+                raise ValueError(f"agent {agent!r} has action space {space}; these algorithms need Discrete actions")
+        self.obs_sizes = [int(np.prod(s.shape)) for s in obs_spaces]
+        self.obs_dim = max(self.obs_sizes)
+        self.agent_actions = [int(s.n) for s in act_spaces]
+        self.n_actions = max(self.agent_actions)
+        state_space = getattr(first, "state_space", None)
+        self.has_state = isinstance(state_space, spaces.Box)
+        self.state_dim = int(np.prod(state_space.shape)) if self.has_state else self.obs_dim * self.n_agents
+        limit = episode_limit or episode_limit_of(first)
+        if limit is None:
+            raise ValueError("cannot tell the env's episode limit; pass episode_limit= (the time limit in steps)")
+        self.episode_limit = limit
+        self.n_envs = len(envs)
+        self.running = np.zeros(self.n_envs, bool)
+        self._last_infos: list[dict] = [{} for _ in envs]
+
+    # ------------------------------------------------------------------ api
+    def reset(self, seeds: Sequence[int | None] | None = None):
+        """Reset every env; returns ``(obs, state, avail)``."""
+        obs = np.zeros((self.n_envs, self.n_agents, self.obs_dim), np.float32)
+        state = np.zeros((self.n_envs, self.state_dim), np.float32)
+        avail = np.zeros((self.n_envs, self.n_agents, self.n_actions), bool)
+        for e, env in enumerate(self.envs):
+            seed = None if seeds is None else seeds[e]
+            o, infos = env.reset(seed=seed)
+            self._write(e, env, o, infos, obs, state, avail)
+        self.running[:] = True
+        return obs, state, avail
+
+    def step(self, actions: np.ndarray):
+        """Step the running envs with ``actions [env, agent]``.
+
+        Returns ``(obs, state, avail, reward [env], terminated [env], truncated [env], info)``;
+        envs that are not running return zeros and do not move.
+        """
+        obs = np.zeros((self.n_envs, self.n_agents, self.obs_dim), np.float32)
+        state = np.zeros((self.n_envs, self.state_dim), np.float32)
+        avail = np.zeros((self.n_envs, self.n_agents, self.n_actions), bool)
+        reward = np.zeros(self.n_envs, np.float32)
+        terminated = np.zeros(self.n_envs, bool)
+        truncated = np.zeros(self.n_envs, bool)
+        info: list[dict] = [{} for _ in self.envs]
+        for e, env in enumerate(self.envs):
+            if not self.running[e]:
+                continue
+            live = list(env.agents)
+            joint = {a: int(actions[e, i]) for i, a in enumerate(self.agents) if a in live}
+            o, r, term, _trunc, infos = env.step(joint)
+            reward[e] = float(sum(r.values()))
+            ended = not env.agents
+            if ended:
+                terminated[e] = bool(any(term.values()))  # a true terminal state wins over a time-out
+                truncated[e] = not terminated[e]
+                self.running[e] = False
+            won = [inf.get("battle_won") for inf in infos.values() if isinstance(inf, dict) and "battle_won" in inf]
+            if won:
+                info[e]["battle_won"] = bool(any(won))
+            self._write(e, env, o, infos, obs, state, avail)
+        return obs, state, avail, reward, terminated, truncated, info
+
+    def _write(self, e: int, env: ParallelEnv, o: dict, infos: dict, obs, state, avail) -> None:
+        for i, agent in enumerate(self.agents):
+            if agent in o:
+                flat = _obs_part(o[agent])
+                obs[e, i, : flat.size] = flat
+                mask = None
+                if isinstance(o[agent], dict) and "action_mask" in o[agent]:
+                    mask = o[agent]["action_mask"]
+                elif isinstance(infos.get(agent), dict) and "action_mask" in infos[agent]:
+                    mask = infos[agent]["action_mask"]
+                n = self.agent_actions[i]
+                avail[e, i, :n] = True if mask is None else np.asarray(mask, dtype=bool)[:n]
+                if not avail[e, i].any():
+                    avail[e, i, 0] = True
+            else:
+                avail[e, i, 0] = True  # a finished agent may only no-op
+        if self.has_state:
+            state[e] = np.asarray(env.state(), dtype=np.float32).reshape(-1)
+        else:
+            state[e] = obs[e].reshape(-1)
+
+    def close(self) -> None:
+        for env in self.envs:
+            env.close()

@@ -1,0 +1,112 @@
+"""Agent networks (MLP or GRU, shared or one per agent) and value mixers (VDN, QMIX)."""
+
+from __future__ import annotations
+
+import torch as th
+from torch import nn
+from torch.nn import functional as F
+
+
+class AgentNetwork(nn.Module):
+    """``obs -> Q-values`` for every agent: ``fc -> ReLU -> (GRUCell | fc -> ReLU) -> fc``.
+
+    With ``share_parameters`` one network serves all agents, which then see a
+    one-hot agent id (``add_agent_id``); otherwise each agent has its own.
+    Inputs are ``[batch, n_agents, obs_dim]``; the hidden state
+    ``[batch, n_agents, hidden_dim]``.
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        n_actions: int,
+        n_agents: int,
+        hidden_dim: int = 64,
+        use_rnn: bool = False,
+        share_parameters: bool = True,
+        add_agent_id: bool = True,
+    ) -> None:
+        super().__init__()
+        self.n_agents, self.hidden_dim, self.use_rnn = n_agents, hidden_dim, use_rnn
+        self.share_parameters = share_parameters
+        self.add_agent_id = add_agent_id and share_parameters
+        in_dim = obs_dim + (n_agents if self.add_agent_id else 0)
+        copies = 1 if share_parameters else n_agents
+        self.fc1 = nn.ModuleList(nn.Linear(in_dim, hidden_dim) for _ in range(copies))
+        self.core = nn.ModuleList(
+            (nn.GRUCell(hidden_dim, hidden_dim) if use_rnn else nn.Linear(hidden_dim, hidden_dim))
+            for _ in range(copies)
+        )
+        self.fc2 = nn.ModuleList(nn.Linear(hidden_dim, n_actions) for _ in range(copies))
+        self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
+
+    def initial_state(self, batch: int) -> th.Tensor:
+        return th.zeros(batch, self.n_agents, self.hidden_dim, device=self.agent_ids.device)
+
+    def forward(self, obs: th.Tensor, hidden: th.Tensor | None = None) -> tuple[th.Tensor, th.Tensor]:
+        batch = obs.shape[0]
+        if hidden is None:
+            hidden = self.initial_state(batch)
+        if self.add_agent_id:
+            obs = th.cat([obs, self.agent_ids.expand(batch, -1, -1)], dim=-1)
+        if self.share_parameters:
+            q, h = self._one(0, obs.reshape(batch * self.n_agents, -1), hidden.reshape(batch * self.n_agents, -1))
+            return q.view(batch, self.n_agents, -1), h.view(batch, self.n_agents, -1)
+        outs = [self._one(i, obs[:, i], hidden[:, i]) for i in range(self.n_agents)]
+        return th.stack([q for q, _ in outs], dim=1), th.stack([h for _, h in outs], dim=1)
+
+    def _one(self, k: int, x: th.Tensor, h: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        x = F.relu(self.fc1[k](x))
+        h = self.core[k](x, h) if self.use_rnn else F.relu(self.core[k](x))
+        return self.fc2[k](h), h
+
+
+class VDNMixer(nn.Module):
+    """``Q_tot = sum_i Q_i`` (Sunehag et al.)."""
+
+    def forward(self, agent_qs: th.Tensor, states: th.Tensor) -> th.Tensor:
+        return agent_qs.sum(dim=-1, keepdim=True)
+
+
+class QMixer(nn.Module):
+    """Monotonic mixing (Rashid et al.): hypernetworks of the state give non-negative mixing weights.
+
+    ``Q_tot = w2(s) . elu(w1(s) Q + b1(s)) + V(s)`` with ``w1, w2 = |hypernet(s)|``, so
+    ``dQ_tot / dQ_i >= 0``.  ``hypernet_layers=2`` puts a ReLU layer of
+    ``hypernet_embed`` units inside each weight hypernetwork.
+    """
+
+    def __init__(
+        self,
+        n_agents: int,
+        state_dim: int,
+        mixing_embed_dim: int = 32,
+        hypernet_layers: int = 2,
+        hypernet_embed: int = 64,
+    ) -> None:
+        super().__init__()
+        self.n_agents, self.embed = n_agents, mixing_embed_dim
+
+        def hyper(out: int) -> nn.Module:
+            if hypernet_layers == 1:
+                return nn.Linear(state_dim, out)
+            if hypernet_layers == 2:
+                return nn.Sequential(nn.Linear(state_dim, hypernet_embed), nn.ReLU(), nn.Linear(hypernet_embed, out))
+            raise ValueError(f"hypernet_layers must be 1 or 2, got {hypernet_layers}")
+
+        self.hyper_w1 = hyper(mixing_embed_dim * n_agents)
+        self.hyper_w2 = hyper(mixing_embed_dim)
+        self.hyper_b1 = nn.Linear(state_dim, mixing_embed_dim)
+        self.value = nn.Sequential(nn.Linear(state_dim, mixing_embed_dim), nn.ReLU(), nn.Linear(mixing_embed_dim, 1))
+
+    def forward(self, agent_qs: th.Tensor, states: th.Tensor) -> th.Tensor:
+        """``agent_qs [..., n_agents]``, ``states [..., state_dim]`` -> ``[..., 1]``."""
+        lead = agent_qs.shape[:-1]
+        qs = agent_qs.reshape(-1, 1, self.n_agents)
+        s = states.reshape(-1, states.shape[-1])
+        w1 = th.abs(self.hyper_w1(s)).view(-1, self.n_agents, self.embed)
+        b1 = self.hyper_b1(s).view(-1, 1, self.embed)
+        hidden = F.elu(th.bmm(qs, w1) + b1)
+        w2 = th.abs(self.hyper_w2(s)).view(-1, self.embed, 1)
+        q_tot = th.bmm(hidden, w2) + self.value(s).view(-1, 1, 1)
+        return q_tot.view(*lead, 1)

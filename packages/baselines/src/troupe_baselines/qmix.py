@@ -1,0 +1,18 @@
+"""QMIX (Rashid et al. 2018): a monotonic mixing network conditioned on the global state."""
+
+from __future__ import annotations
+
+from torch import nn
+
+from troupe_baselines.common.networks import QMixer
+from troupe_baselines.common.value_based import ValueBasedAlgorithm
+
+
+class QMIX(ValueBasedAlgorithm):
+    """QMIX with EPyMARL's defaults: MLP agents of 64 units, lr 5e-4, mixing embedding 32, hypernetworks of 2 layers."""
+
+    name = "qmix"
+
+    def make_mixer(self, n_agents: int, state_dim: int) -> nn.Module:
+        c = self.config
+        return QMixer(n_agents, state_dim, c.mixing_embed_dim, c.hypernet_layers, c.hypernet_embed)

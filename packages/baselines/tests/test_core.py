@@ -1,0 +1,213 @@
+"""The shared core: env adapter, buffer, networks, selection, save/load, determinism."""
+
+import zipfile
+
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+import troupe_envs
+from troupe_baselines import IQL, QMIX, VDN, ModelFileError, MultiAgentEnvAdapter
+from troupe_baselines.common.buffers import EpisodeReplayBuffer
+from troupe_baselines.common.networks import QMixer
+
+
+def small_lbf():
+    return troupe_envs.make("lbf/8x8-2p-3f-v0", field_size=5, max_num_food=2, max_cycles=25)
+
+
+class ToyEnv(ParallelEnv):
+    """A third-party env: two agents with different spaces, a dict observation with a mask, one leaves early."""
+
+    metadata = {"name": "toy_v0"}  # noqa: RUF012 - PettingZoo's convention
+
+    def __init__(self, max_cycles=6):
+        self.possible_agents = ["a", "b"]
+        self.max_cycles = max_cycles
+        self._obs = {
+            "a": spaces.Dict({"observation": spaces.Box(0, 1, (3,)), "action_mask": spaces.MultiBinary(4)}),
+            "b": spaces.Box(0, 1, (2,)),
+        }
+        self._act = {"a": spaces.Discrete(4), "b": spaces.Discrete(2)}
+
+    def observation_space(self, agent):
+        return self._obs[agent]
+
+    def action_space(self, agent):
+        return self._act[agent]
+
+    def _observe(self):
+        out = {}
+        if "a" in self.agents:
+            out["a"] = {
+                "observation": np.full(3, self.t / 10, np.float32),
+                "action_mask": np.array([0, 1, 1, 0], np.int8),
+            }
+        if "b" in self.agents:
+            out["b"] = np.full(2, 0.5, np.float32)
+        return out
+
+    def reset(self, seed=None, options=None):
+        self.agents = self.possible_agents[:]
+        self.t = 0
+        return self._observe(), {a: {} for a in self.agents}
+
+    def step(self, actions):
+        assert set(actions) == set(self.agents), actions
+        if "a" in actions:
+            assert actions["a"] in (1, 2), "a masked action was taken"
+        self.t += 1
+        rewards = {a: float(actions[a] == 1) for a in self.agents}
+        leave_b = self.t == 2
+        done = self.t >= self.max_cycles
+        terms = {a: (a == "b" and leave_b) for a in self.agents}
+        truncs = {a: done for a in self.agents}
+        obs = self._observe()
+        infos = {a: {} for a in self.agents}
+        self.agents = [a for a in self.agents if not (terms[a] or truncs[a])]
+        return obs, rewards, terms, truncs, infos
+
+
+# ---------------------------------------------------------------- adapter
+def test_adapter_pads_observations_and_actions_and_masks():
+    adapter = MultiAgentEnvAdapter(ToyEnv())
+    assert (adapter.obs_dim, adapter.n_actions, adapter.state_dim, adapter.episode_limit) == (3, 4, 6, 6)
+    obs, state, avail = adapter.reset()
+    np.testing.assert_array_equal(avail[0], [[0, 1, 1, 0], [1, 1, 0, 0]])  # b's padded actions are masked
+    np.testing.assert_array_equal(obs[0, 1], [0.5, 0.5, 0.0])
+    np.testing.assert_array_equal(state[0], obs[0].reshape(-1))
+    for t in range(6):
+        obs, state, avail, _reward, term, trunc, _ = adapter.step(np.array([[1, 1]]))
+        if t >= 2:  # b has left: zeros, and only the no-op
+            np.testing.assert_array_equal(obs[0, 1], 0)
+            np.testing.assert_array_equal(avail[0, 1], [1, 0, 0, 0])
+    assert trunc[0] and not term[0] and not adapter.running[0]
+
+
+def test_adapter_uses_state_and_team_reward():
+    adapter = MultiAgentEnvAdapter(troupe_envs.make("mpe/adversary-v0"))
+    assert adapter.obs_dim == 10 and adapter.state_dim == 28 and adapter.episode_limit == 25
+    _obs, state, _ = adapter.reset([0])
+    env = adapter.envs[0]
+    np.testing.assert_array_equal(state[0], env.state())
+    *_, reward, _, _, _ = adapter.step(np.zeros((1, 3), int))
+    assert reward.shape == (1,)
+
+
+def test_adapter_rejects_continuous_actions_and_unknown_limits():
+    with pytest.raises(ValueError, match="need Discrete actions"):
+        MultiAgentEnvAdapter(troupe_envs.make("mpe/spread-v0", continuous_actions=True))
+    env = ToyEnv()
+    del env.max_cycles
+    with pytest.raises(ValueError, match="episode_limit"):
+        MultiAgentEnvAdapter(env)
+
+
+# ----------------------------------------------------------------- buffer
+def test_buffer_stores_small_integers_compactly_and_switches_when_needed():
+    buf = EpisodeReplayBuffer(4, 3, 2, 2, 4, 3)
+    obs = np.array([[[1, -1], [2, 3]]] * 4, np.float32)
+    args = (np.zeros((4, 4)), np.ones((4, 2, 3), bool), np.zeros((3, 2), int), np.ones(3), np.zeros(3, bool))
+    buf.add(obs, *args)
+    assert buf.obs.dtype == np.int8
+    buf.add(obs + 0.5, *args)  # not integers any more: stored as float32, the old episode intact
+    assert buf.obs.dtype == np.float32
+    np.testing.assert_array_equal(buf.obs[0, :4], obs)
+    np.testing.assert_array_equal(buf.obs[1, :4], obs + 0.5)
+    sample = buf.sample(2, np.random.default_rng(0))
+    assert sample.obs.shape == (2, 4, 2, 2) and sample.filled.all()
+
+
+def test_buffer_memory_for_lbf():
+    model = VDN(small_lbf(), seed=0, buffer_size=50)
+    model.learn(600)
+    assert model.buffer.obs.dtype == np.int8
+    assert model.buffer.bytes_per_episode() <= 0.25 * model.buffer.float32_bytes_per_episode()
+
+
+# ---------------------------------------------------------------- networks
+def test_qmix_mixer_is_monotonic_in_every_agent_q():
+    th.manual_seed(0)
+    mixer = QMixer(3, 5)
+    qs = th.randn(64, 3, requires_grad=True)
+    q_tot = mixer(qs, th.randn(64, 5)).sum()
+    (grad,) = th.autograd.grad(q_tot, qs)
+    assert (grad >= 0).all()
+
+
+def test_selection_never_picks_masked_actions():
+    model = VDN(small_lbf(), seed=0)
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        avail = rng.random((3, 2, 6)) < 0.4
+        avail[..., 0] = rng.random((3, 2)) < 0.5
+        avail[~avail.any(-1), 3] = True
+        q = rng.normal(size=(3, 2, 6))
+        for eps in (0.0, 0.5, 1.0):
+            chosen = model._select(q, avail, eps)
+            assert np.take_along_axis(avail, chosen[..., None], -1).all()
+
+
+def test_training_on_a_third_party_env_respects_its_masks():
+    model = QMIX(ToyEnv(), seed=0, batch_size=4, buffer_size=20)
+    model.learn(300)  # ToyEnv asserts that no masked action is taken
+    actions, _ = model.predict(
+        {"a": {"observation": np.zeros(3), "action_mask": np.array([0, 0, 1, 0])}, "b": np.zeros(2)}
+    )
+    assert actions["a"] == 2 and actions["b"] in (0, 1)
+
+
+# ----------------------------------------------------------- save and load
+@pytest.mark.parametrize("cls", [IQL, VDN, QMIX])
+def test_save_load_round_trip(cls, tmp_path):
+    env = small_lbf()
+    model = cls(env, seed=0, batch_size=8, buffer_size=50)
+    model.learn(800)
+    path = model.save(tmp_path / "model")
+    assert path.suffix == ".zip"
+    with zipfile.ZipFile(path) as archive:
+        assert sorted(archive.namelist()) == ["metadata.json", "optimizer.pt", "parameters.safetensors"]
+    loaded = cls.load(path, env=small_lbf())
+    for name, state in model.get_parameters().items():
+        for k, v in state.items():
+            assert th.equal(v, loaded.get_parameters()[name][k])
+    assert loaded.num_timesteps == model.num_timesteps and loaded.config == model.config
+    obs, infos = env.reset(seed=3)
+    masks = {a: i["action_mask"] for a, i in infos.items()}
+    assert model.predict(obs, action_masks=masks)[0] == loaded.predict(obs, action_masks=masks)[0]
+    no_env = cls.load(path)  # predicting needs no env
+    assert no_env.predict(obs, action_masks=masks)[0] == model.predict(obs, action_masks=masks)[0]
+
+
+def test_damaged_and_mismatched_files_are_explained(tmp_path):
+    model = VDN(small_lbf(), seed=0)
+    path = model.save(tmp_path / "vdn.zip")
+    with pytest.raises(ModelFileError, match="holds a 'vdn' model, not 'qmix'"):
+        QMIX.load(path)
+    with pytest.raises(ModelFileError, match="trained on agents/obs/actions/state"):
+        VDN.load(path, env=troupe_envs.make("lbf/8x8-3p-1f-coop-v0"))
+    broken = tmp_path / "broken.zip"
+    broken.write_bytes(path.read_bytes()[:200])
+    with pytest.raises(ModelFileError, match="not a zip file"):
+        VDN.load(broken)
+    with pytest.raises(ModelFileError, match="does not exist"):
+        VDN.load(tmp_path / "missing.zip")
+    with pytest.raises(TypeError, match="unknown hyperparameter"):
+        VDN(small_lbf(), lr=1e-3)
+
+
+# ------------------------------------------------------------ determinism
+def test_same_seed_same_training():
+    def run(seed):
+        model = QMIX(small_lbf(), seed=seed, batch_size=8, buffer_size=100)
+        model.learn(1500)
+        return list(model.ep_returns), model.get_parameters()["mixer"]
+
+    a_returns, a_params = run(4)
+    b_returns, b_params = run(4)
+    c_returns, _ = run(5)
+    assert a_returns == b_returns and a_returns != c_returns
+    for k in a_params:
+        assert th.equal(a_params[k], b_params[k])

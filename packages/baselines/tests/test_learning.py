@@ -1,0 +1,34 @@
+"""Short learning runs: each algorithm clearly beats a random policy on a small LBF task (fixed seeds)."""
+
+import numpy as np
+import pytest
+
+import troupe_envs
+from troupe_baselines import IQL, QMIX, VDN
+
+
+def small_lbf():
+    return troupe_envs.make("lbf/8x8-2p-3f-v0", field_size=5, max_num_food=2, max_cycles=25)
+
+
+def random_return(episodes=300):
+    env, rng, returns = small_lbf(), np.random.default_rng(0), []
+    for ep in range(episodes):
+        _, infos = env.reset(seed=1000 + ep)
+        total = 0.0
+        while env.agents:
+            actions = {a: int(rng.choice(np.flatnonzero(infos[a]["action_mask"]))) for a in env.agents}
+            _, rewards, _, _, infos = env.step(actions)
+            total += sum(rewards.values())
+        returns.append(total)
+    return float(np.mean(returns))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("cls, steps, seed", [(VDN, 20_000, 0), (QMIX, 20_000, 1), (IQL, 10_000, 0)])
+def test_learns_clearly_better_than_random(cls, steps, seed):
+    baseline = random_return()  # about 0.35: random agents collect a third of the food
+    model = cls(small_lbf(), seed=seed, epsilon_anneal_time=steps // 2)
+    model.learn(steps)
+    trained = model.evaluate(small_lbf(), n_episodes=100)["mean_return"]
+    assert trained > baseline + 0.15, (trained, baseline)
