@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 BENCH_VENV := .venv-bench
 PIP_FLAGS := --disable-pip-version-check --quiet
 
-.PHONY: demo test test-fast lint format bench bench-metrics golden clean
+.PHONY: demo envs-demo test test-fast lint format bench bench-metrics golden clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -25,7 +25,16 @@ $(VENV)/.installed-test: $(VENV)/.installed-run pyproject.toml
 		-e "packages/baselines[test]" "ruff>=0.6" "pytest-xdist>=3"
 	touch $@
 
+# the main job: train QMIX on LBF for a few minutes, then the troupe-metrics report of the run
+DEMO_OUT := out/demo
 demo: $(VENV)/.installed-run
+	rm -rf $(DEMO_OUT)/runs
+	$(BIN)/troupe-train --algo qmix --env lbf/8x8-2p-3f-v0 --timesteps 150000 --seed 0 \
+		--eval-freq 15000 --eval-episodes 50 --checkpoint-freq 50000 --out $(DEMO_OUT)/runs --no-progress
+	$(BIN)/troupe-metrics report $(DEMO_OUT)/runs --out $(DEMO_OUT)/report
+
+# a tour of every benchmark task with a random policy (table, steps/s, one PNG per task)
+envs-demo: $(VENV)/.installed-run
 	$(BIN)/python examples/demo.py
 
 test: $(VENV)/.installed-test

@@ -211,3 +211,40 @@ def test_same_seed_same_training():
     assert a_returns == b_returns and a_returns != c_returns
     for k in a_params:
         assert th.equal(a_params[k], b_params[k])
+
+
+# ---------------------------------------------------------------- resuming
+def test_resumed_training_continues_exactly(tmp_path):
+    from troupe_baselines.common.callbacks import CheckpointCallback
+
+    def fresh():
+        return QMIX(small_lbf(), seed=3, batch_size=8, buffer_size=100)
+
+    straight = fresh()
+    straight.learn(3000)
+    first = fresh()
+    first.learn(1500, callback=CheckpointCallback(10**9, tmp_path))  # saves last.zip when training ends
+    resumed = QMIX.load_checkpoint(tmp_path / "last.zip", env=small_lbf())
+    assert resumed.num_timesteps == first.num_timesteps
+    resumed.learn(3000 - resumed.num_timesteps, reset_num_timesteps=False)
+    assert resumed.num_timesteps == straight.num_timesteps
+    for name, state in straight.get_parameters().items():
+        for k, v in state.items():
+            assert th.equal(v, resumed.get_parameters()[name][k]), (name, k)
+    assert list(resumed.ep_returns)[-5:] == list(straight.ep_returns)[-5:]
+    with pytest.raises(ModelFileError, match="not a resumable checkpoint"):
+        QMIX.load_checkpoint(first.save(tmp_path / "plain.zip"), env=small_lbf())
+
+
+def test_eval_callback_writes_sb3_evaluations(tmp_path):
+    from troupe_baselines.common.callbacks import EvalCallback
+
+    model = VDN(small_lbf(), seed=0, batch_size=8)
+    callback = EvalCallback(
+        small_lbf(), eval_freq=500, n_eval_episodes=3, log_path=tmp_path, best_model_save_path=tmp_path
+    )
+    model.learn(1600, callback=callback)
+    with np.load(tmp_path / "evaluations.npz") as data:
+        assert data["results"].shape == (4, 3)  # at 0 and after 500, 1000, 1500 steps
+        assert data["timesteps"][0] == 0
+    assert (tmp_path / "best_model.zip").exists()

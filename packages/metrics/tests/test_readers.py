@@ -249,3 +249,30 @@ def test_importing_troupe_metrics_needs_neither_torch_nor_matplotlib():
     assert (
         subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "[]"
     )
+
+
+def test_troupe_baselines_run_folder(tmp_path):
+    run = tmp_path / "qmix-lbf_8x8-2p-3f-v0-seed3"
+    run.mkdir()
+    (run / "run.json").write_text(
+        json.dumps(
+            {
+                "troupe_baselines_version": "0.1.0",
+                "algorithm": "qmix",
+                "task": "lbf/8x8-2p-3f-v0",
+                "seed": 3,
+                "hyperparameters": {"learning_rate": 0.0005},
+            }
+        )
+    )
+    np.savez(
+        run / "evaluations.npz",
+        timesteps=np.array([0, 50]),
+        results=np.array([[0.0, 0.2], [0.5, 0.7]]),
+        ep_lengths=np.zeros((2, 2)),
+    )
+    (run / "progress.csv").write_text("time/total_timesteps,train/loss\n50,1.5\n")
+    [r] = load_runs(tmp_path)
+    assert (r.algorithm, r.task, r.seed, r.env) == ("qmix", "lbf/8x8-2p-3f-v0", 3, "lbf")
+    assert r.config == {"learning_rate": 0.0005}
+    np.testing.assert_allclose(r.curve("return").values, [0.1, 0.6])

@@ -138,6 +138,23 @@ class MultiAgentEnvAdapter:
         else:
             state[e] = obs[e].reshape(-1)
 
+    def rng_states(self) -> list | None:
+        """The envs' random generator states, where they expose one (troupe_envs do), for resuming."""
+        states = []
+        for env in self.envs:
+            rng = getattr(getattr(env, "unwrapped", env), "_rng", None)
+            if not isinstance(rng, np.random.Generator):
+                return None
+            states.append(rng.bit_generator.state)
+        return states
+
+    def set_rng_states(self, states: list) -> None:
+        for env, state in zip(self.envs, states):
+            target = getattr(env, "unwrapped", env)
+            if not isinstance(getattr(target, "_rng", None), np.random.Generator):
+                target._rng = np.random.default_rng()
+            target._rng.bit_generator.state = state
+
     def close(self) -> None:
         for env in self.envs:
             env.close()

@@ -36,6 +36,7 @@ def save_model(
     metadata: dict[str, Any],
     tensors: dict[str, th.Tensor],
     optimizer_state: dict[str, Any] | None = None,
+    extra: dict[str, bytes] | None = None,
 ) -> Path:
     path = Path(path)
     if path.suffix != ".zip":
@@ -54,6 +55,8 @@ def save_model(
                 buffer = io.BytesIO()
                 th.save(optimizer_state, buffer)
                 archive.writestr("optimizer.pt", buffer.getvalue())
+            for name, data in (extra or {}).items():
+                archive.writestr(name, data)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -61,7 +64,9 @@ def save_model(
     return path
 
 
-def load_model(path: str | os.PathLike[str]) -> tuple[dict[str, Any], dict[str, th.Tensor], dict[str, Any] | None]:
+def load_model(
+    path: str | os.PathLike[str], extra: tuple[str, ...] = ()
+) -> tuple[dict[str, Any], dict[str, th.Tensor], dict[str, Any] | None, dict[str, bytes]]:
     path = Path(path)
     if not path.exists() and path.with_suffix(".zip").exists():
         path = path.with_suffix(".zip")
@@ -78,6 +83,10 @@ def load_model(path: str | os.PathLike[str]) -> tuple[dict[str, Any], dict[str, 
             optimizer = None
             if "optimizer.pt" in names:
                 optimizer = th.load(io.BytesIO(archive.read("optimizer.pt")), weights_only=True)
+            missing = [name for name in extra if name not in names]
+            if missing:
+                raise ModelFileError(path, f"is not a resumable checkpoint: {', '.join(missing)} missing")
+            extras = {name: archive.read(name) for name in extra}
     except zipfile.BadZipFile:
         raise ModelFileError(path, "is not a zip file (damaged or not a model)") from None
     except (json.JSONDecodeError, UnicodeDecodeError):
@@ -90,4 +99,4 @@ def load_model(path: str | os.PathLike[str]) -> tuple[dict[str, Any], dict[str, 
         raise ModelFileError(
             path, f"has format version {metadata.get('format_version')!r}; this library reads {FORMAT_VERSION}"
         )
-    return metadata, tensors, optimizer
+    return metadata, tensors, optimizer, extras

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import io
+import json
 import time
 from collections import deque
 from collections.abc import Mapping
@@ -31,6 +33,7 @@ from troupe_baselines.common.networks import AgentNetwork
 from troupe_baselines.common.save_util import ModelFileError, load_model, save_model
 
 Self = TypeVar("Self", bound="ValueBasedAlgorithm")
+BUFFER_ARRAYS = ("obs", "state", "avail", "actions", "reward", "terminated", "filled")
 
 
 @dataclasses.dataclass
@@ -445,6 +448,10 @@ class ValueBasedAlgorithm:
         return None
 
     def save(self, path: str | Path) -> Path:
+        """The model (networks, optimiser, hyperparameters, counters); see :meth:`save_checkpoint` to resume."""
+        return self._save(path)
+
+    def _save(self, path: str | Path, extra: dict[str, bytes] | None = None) -> Path:
         import troupe_baselines
 
         tensors = {f"{name}.{k}": v for name, state in self.get_parameters().items() for k, v in state.items()}
@@ -460,12 +467,12 @@ class ValueBasedAlgorithm:
             "seed": self.seed,
             "reward_rms": [float(self.reward_rms.mean), float(self.reward_rms.var), float(self.reward_rms.count)],
         }
-        return save_model(path, metadata, tensors, self.optimizer.state_dict())
+        return save_model(path, metadata, tensors, self.optimizer.state_dict(), extra)
 
     @classmethod
     def load(cls: type[Self], path: str | Path, env: Any = None, device: str = "cpu", **overrides: Any) -> Self:
         """A saved model; ``env`` (optional for ``predict``) must match the saved spaces."""
-        metadata, tensors, optimizer_state = load_model(path)
+        metadata, tensors, optimizer_state, _ = load_model(path)
         if metadata.get("algorithm") != cls.name:
             raise ModelFileError(
                 path, f"holds a {metadata.get('algorithm')!r} model, not {cls.name!r}; load it with that class"
@@ -495,6 +502,43 @@ class ValueBasedAlgorithm:
         model.n_episodes = metadata.get("n_episodes", 0)
         mean, var, count = metadata.get("reward_rms", [0.0, 1.0, 1e-4])
         model.reward_rms.mean, model.reward_rms.var, model.reward_rms.count = np.float64(mean), np.float64(var), count
+        return model
+
+    # ------------------------------------------------------------- resuming
+    def save_checkpoint(self, path: str | Path) -> Path:
+        """A resumable snapshot: the model file plus the replay buffer and every RNG state.
+
+        Taken between collections, so the envs are between episodes; resuming with
+        :meth:`load_checkpoint` continues exactly as the uninterrupted run (on CPU,
+        for envs that expose their generator, as troupe_envs do).
+        """
+        buffer = io.BytesIO()
+        b = self.buffer
+        np.savez(buffer, **{n: getattr(b, n) for n in BUFFER_ARRAYS})
+        state = {
+            "buffer": {"pos": b.pos, "size": b.size, "ranges": b._ranges},
+            "rng": self.rng.bit_generator.state,
+            "env_rngs": self.env.rng_states() if self.env is not None else None,
+            "torch_rng": th.get_rng_state().tolist(),
+        }
+        extra = {"buffer.npz": buffer.getvalue(), "resume.json": json.dumps(state).encode()}
+        return self._save(path, extra)
+
+    @classmethod
+    def load_checkpoint(cls: type[Self], path: str | Path, env: Any, device: str = "cpu") -> Self:
+        """A model from :meth:`save_checkpoint`, ready to ``learn(..., reset_num_timesteps=False)``."""
+        model = cls.load(path, env=env, device=device)
+        _, _, _, extras = load_model(path, extra=("buffer.npz", "resume.json"))
+        state = json.loads(extras["resume.json"])
+        with np.load(io.BytesIO(extras["buffer.npz"]), allow_pickle=False) as arrays:
+            for name in BUFFER_ARRAYS:
+                setattr(model.buffer, name, arrays[name].copy())
+        model.buffer.pos, model.buffer.size = state["buffer"]["pos"], state["buffer"]["size"]
+        model.buffer._ranges = state["buffer"]["ranges"]
+        model.rng.bit_generator.state = state["rng"]
+        if state["env_rngs"] is not None and model.env is not None:
+            model.env.set_rng_states(state["env_rngs"])
+        th.set_rng_state(th.tensor(state["torch_rng"], dtype=th.uint8))
         return model
 
     def __repr__(self) -> str:

@@ -6,6 +6,8 @@
 * ``sb3``: Stable-Baselines3 run folders (``*monitor.csv``, ``progress.csv`` /
   ``.json``, ``evaluations.npz``, event files); algorithm, task and seed from
   the arguments, else the folder names (``seed_<n>``) and the Monitor's ``env_id``.
+  troupe-baselines run folders are SB3-style too, and their ``run.json`` names
+  the algorithm, task, seed and hyperparameters.
 * ``tensorboard``: ``events.out.tfevents.*`` scalars (no TensorFlow needed).
 * ``marl-eval``: marl-eval JSON (``env -> task -> algorithm -> seed -> step``).
 * ``csv``: plain CSV, long (``algorithm,task,seed,step,metric,value``) or wide

@@ -12,7 +12,7 @@ from troupe_metrics.readers.errors import LogFormatError
 from troupe_metrics.runs import Curve, EpisodeReturns, Run, RunSet
 
 FORMATS = ("auto", "sacred", "sb3", "tensorboard", "marl-eval", "csv")
-_SB3_NAMES = ("progress.csv", "progress.json", "evaluations.npz")
+_SB3_NAMES = ("progress.csv", "progress.json", "evaluations.npz")  # also troupe-baselines run folders
 
 
 def _is_events(path: Path) -> bool:
@@ -131,6 +131,17 @@ def _read_run_folder(folder: Path, files: list[Path]) -> Run:
             curves.setdefault(name, curve)
     if not curves:
         raise LogFormatError(folder, f"is an empty run: {', '.join(p.name for p in files)} hold no data")
+    ours = _troupe_run_info(folder)
+    if ours is not None:  # a troupe-baselines run folder names what it trained
+        return Run(
+            algorithm=str(ours["algorithm"]),
+            task=str(ours["task"]),
+            seed=ours.get("seed", seed_from_path(folder)),
+            curves=curves,
+            episodes=episodes,
+            config=dict(ours.get("hyperparameters", {})),
+            source=str(folder),
+        )
     return Run(
         algorithm=folder.parent.name or "unknown",
         task=task or folder.parent.name or "unknown",
@@ -139,3 +150,17 @@ def _read_run_folder(folder: Path, files: list[Path]) -> Run:
         episodes=episodes,
         source=str(folder),
     )
+
+
+def _troupe_run_info(folder: Path) -> dict | None:
+    """``run.json`` of a troupe-baselines run folder, or None for other folders."""
+    path = folder / "run.json"
+    if not path.is_file():
+        return None
+    info = read_json(path)
+    if not isinstance(info, dict) or "troupe_baselines_version" not in info:
+        return None
+    for key in ("algorithm", "task"):
+        if key not in info:
+            raise LogFormatError(path, f"names no {key!r}; is it a troupe-baselines run.json?")
+    return info

@@ -1,0 +1,151 @@
+"""Callbacks: periodic greedy evaluation, checkpoints and resumable snapshots.
+
+They plug into SB3's callback machinery (``BaseCallback``/``EventCallback``),
+so SB3's ``StopTrainingOnRewardThreshold`` works as ``callback_on_new_best``
+of :class:`EvalCallback`.  Frequencies count environment steps.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback, EventCallback
+
+from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter
+
+
+def _crossed(previous: int, now: int, every: int) -> bool:
+    return every > 0 and now // every > previous // every
+
+
+class EvalCallback(EventCallback):
+    """Every ``eval_freq`` steps, ``n_eval_episodes`` greedy episodes on ``eval_env``.
+
+    Logs ``eval/mean_reward``, ``eval/std_reward`` (team return) and
+    ``eval/win_rate`` when the env reports ``battle_won``; appends to
+    ``<log_path>/evaluations.npz`` (SB3's layout: ``timesteps``, ``results``,
+    ``ep_lengths``, plus ``win_rates``) and saves ``best_model.zip`` to
+    ``best_model_save_path`` on a new best mean.
+    """
+
+    def __init__(
+        self,
+        eval_env: Any,
+        eval_freq: int = 50_000,
+        n_eval_episodes: int = 10,
+        log_path: str | os.PathLike[str] | None = None,
+        best_model_save_path: str | os.PathLike[str] | None = None,
+        callback_on_new_best: BaseCallback | None = None,
+        eval_at_start: bool = True,
+        verbose: int = 0,
+    ) -> None:
+        super().__init__(callback_on_new_best, verbose=verbose)
+        self.eval_env = eval_env
+        self.eval_freq, self.n_eval_episodes = eval_freq, n_eval_episodes
+        self.log_path = None if log_path is None else Path(log_path)
+        self.best_model_save_path = None if best_model_save_path is None else Path(best_model_save_path)
+        self.eval_at_start = eval_at_start
+        self.best_mean_reward = -np.inf
+        self.last_mean_reward = -np.inf
+        self.timesteps: list[int] = []
+        self.results: list[list[float]] = []
+        self.win_rates: list[float] = []
+        self._last_step = 0
+
+    def _init_callback(self) -> None:
+        if not isinstance(self.eval_env, MultiAgentEnvAdapter):
+            self.eval_env = self.model._adapt(self.eval_env, self.model.spaces.episode_limit)
+        if self.log_path is not None and (self.log_path / "evaluations.npz").exists():
+            with np.load(self.log_path / "evaluations.npz", allow_pickle=False) as old:  # a resumed run
+                self.timesteps = old["timesteps"].tolist()
+                self.results = old["results"].tolist()
+                self.win_rates = old["win_rates"].tolist() if "win_rates" in old else []
+            self.best_mean_reward = max((float(np.mean(r)) for r in self.results), default=-np.inf)
+        self._last_step = self.model.num_timesteps
+
+    def _on_training_start(self) -> None:
+        if self.eval_at_start and not self.timesteps:
+            self.evaluate()
+
+    def _on_step(self) -> bool:
+        now = self.model.num_timesteps
+        keep_going = True
+        if _crossed(self._last_step, now, self.eval_freq):
+            keep_going = self.evaluate()
+        self._last_step = now
+        return keep_going
+
+    def evaluate(self) -> bool:
+        result = self.model.evaluate(self.eval_env, self.n_eval_episodes)
+        step = self.model.num_timesteps
+        self.timesteps.append(step)
+        self.results.append(result["returns"])
+        mean, std = result["mean_return"], result["std_return"]
+        self.last_mean_reward = mean
+        self.logger.record("eval/mean_reward", mean)
+        self.logger.record("eval/std_reward", std)
+        if "win_rate" in result:
+            self.win_rates.append(result["win_rate"])
+            self.logger.record("eval/win_rate", result["win_rate"])
+        if self.verbose:
+            print(f"eval at {step} steps: team return {mean:.3f} +- {std:.3f}")
+        if self.log_path is not None:
+            self._write()
+        keep_going = True
+        if mean > self.best_mean_reward:
+            self.best_mean_reward = mean
+            if self.best_model_save_path is not None:
+                self.model.save(self.best_model_save_path / "best_model.zip")
+            if self.callback is not None:
+                keep_going = self.callback.on_step()
+        return keep_going
+
+    def _write(self) -> None:
+        self.log_path.mkdir(parents=True, exist_ok=True)
+        tmp = self.log_path / ".evaluations.tmp.npz"
+        arrays = {
+            "timesteps": np.array(self.timesteps),
+            "results": np.array(self.results),
+            "ep_lengths": np.zeros_like(np.array(self.results)),
+        }
+        if self.win_rates:
+            arrays["win_rates"] = np.array(self.win_rates)
+        np.savez(tmp, **arrays)
+        os.replace(tmp, self.log_path / "evaluations.npz")
+
+
+class CheckpointCallback(BaseCallback):
+    """Every ``save_freq`` steps, a resumable snapshot (model, buffer, RNG states) in ``save_path``.
+
+    ``last.zip`` is always the newest; with ``keep_all`` each snapshot also
+    stays as ``model_<steps>.zip``.
+    """
+
+    def __init__(self, save_freq: int, save_path: str | os.PathLike[str], keep_all: bool = False, verbose: int = 0):
+        super().__init__(verbose)
+        self.save_freq, self.save_path, self.keep_all = save_freq, Path(save_path), keep_all
+        self._last_step = 0
+
+    def _init_callback(self) -> None:
+        self._last_step = self.model.num_timesteps
+
+    def _on_step(self) -> bool:
+        now = self.model.num_timesteps
+        if _crossed(self._last_step, now, self.save_freq):
+            self.save()
+        self._last_step = now
+        return True
+
+    def _on_training_end(self) -> None:
+        self.save()
+
+    def save(self) -> Path:
+        path = self.model.save_checkpoint(self.save_path / "last.zip")
+        if self.keep_all:
+            self.model.save_checkpoint(self.save_path / f"model_{self.model.num_timesteps}.zip")
+        if self.verbose:
+            print(f"checkpoint at {self.model.num_timesteps} steps: {path}")
+        return path

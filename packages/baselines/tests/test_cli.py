@@ -1,0 +1,94 @@
+"""troupe-train and troupe-eval end to end on a small task."""
+
+import json
+
+import numpy as np
+import pytest
+
+from troupe_baselines.cli import eval_main, train_main
+
+SMALL = ["--env", "lbf/8x8-2p-3f-v0", "--no-progress", "--eval-episodes", "5", "--set", "batch_size=8"]
+
+
+def test_train_resume_and_evaluate(tmp_path, capsys):
+    assert (
+        train_main(
+            [
+                "--algo",
+                "vdn",
+                "--timesteps",
+                "2000",
+                "--eval-freq",
+                "1000",
+                "--checkpoint-freq",
+                "1000",
+                "--out",
+                str(tmp_path),
+                *SMALL,
+            ]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    run = tmp_path / "vdn-lbf_8x8-2p-3f-v0-seed0"
+    assert f"run folder: {run}" in out and "best evaluation return" in out
+    for name in (
+        "run.json",
+        "progress.csv",
+        "evaluations.npz",
+        "best_model.zip",
+        "final_model.zip",
+        "checkpoints/last.zip",
+    ):
+        assert (run / name).exists(), name
+    info = json.loads((run / "run.json").read_text())
+    assert info["algorithm"] == "vdn" and info["hyperparameters"]["batch_size"] == 8
+    # a killed run resumes from its last checkpoint; here: extend the budget and resume
+    info["timesteps"] = 3500
+    (run / "run.json").write_text(json.dumps(info))
+    assert train_main(["--resume", str(run), "--no-progress"]) == 0
+    with np.load(run / "evaluations.npz") as data:
+        assert data["timesteps"][-1] >= 3500 and len(data["timesteps"]) >= 4
+    assert eval_main([str(run), "--episodes", "5", "--render", str(tmp_path / "episode.gif")]) == 0
+    assert "team return" in capsys.readouterr().out
+    assert (tmp_path / "episode.gif").read_bytes()[:6] in (b"GIF87a", b"GIF89a")
+
+
+def test_bad_arguments_are_explained(tmp_path):
+    with pytest.raises(SystemExit, match="give --algo and --env"):
+        train_main(["--no-progress"])
+    with pytest.raises(SystemExit, match="unknown hyperparameter"):
+        train_main(["--algo", "qmix", "--out", str(tmp_path), *SMALL, "--set", "lr=1"])
+    with pytest.raises(KeyError, match="unknown task"):
+        train_main(["--algo", "qmix", "--env", "lbf/nope-v0", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit, match="not a run folder"):
+        train_main(["--resume", str(tmp_path)])
+
+
+def test_yaml_config(tmp_path):
+    config = tmp_path / "qmix.yaml"
+    config.write_text("learning_rate: 0.001\nmixing_embed_dim: 16\nbatch_size: 4\n")
+    assert (
+        train_main(
+            [
+                "--algo",
+                "qmix",
+                "--timesteps",
+                "300",
+                "--eval-freq",
+                "1000",
+                "--config",
+                str(config),
+                "--out",
+                str(tmp_path),
+                "--env",
+                "lbf/8x8-2p-3f-v0",
+                "--no-progress",
+                "--eval-episodes",
+                "2",
+            ]
+        )
+        == 0
+    )
+    info = json.loads(next(tmp_path.glob("qmix-*/run.json")).read_text())
+    assert info["hyperparameters"]["learning_rate"] == 0.001 and info["hyperparameters"]["mixing_embed_dim"] == 16
