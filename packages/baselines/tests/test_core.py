@@ -248,3 +248,18 @@ def test_eval_callback_writes_sb3_evaluations(tmp_path):
         assert data["results"].shape == (4, 3)  # at 0 and after 500, 1000, 1500 steps
         assert data["timesteps"][0] == 0
     assert (tmp_path / "best_model.zip").exists()
+
+
+@pytest.mark.parametrize("share", [True, False])
+@pytest.mark.parametrize("use_rnn", [True, False])
+def test_whole_episode_unroll_equals_stepping(share, use_rnn):
+    from troupe_baselines.common.networks import AgentNetwork
+
+    th.manual_seed(0)
+    net = AgentNetwork(5, 4, 3, 16, use_rnn=use_rnn, share_parameters=share)
+    obs = th.randn(2, 7, 3, 5)
+    hidden, steps = None, []
+    for t in range(7):
+        q, hidden = net(obs[:, t], hidden)
+        steps.append(q)
+    th.testing.assert_close(net.forward_sequence(obs), th.stack(steps, dim=1))

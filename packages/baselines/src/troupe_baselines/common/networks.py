@@ -8,7 +8,7 @@ from torch.nn import functional as F
 
 
 class AgentNetwork(nn.Module):
-    """``obs -> Q-values`` for every agent: ``fc -> ReLU -> (GRUCell | fc -> ReLU) -> fc``.
+    """``obs -> Q-values`` for every agent: ``fc -> ReLU -> (GRU | fc -> ReLU) -> fc``.
 
     With ``share_parameters`` one network serves all agents, which then see a
     one-hot agent id (``add_agent_id``); otherwise each agent has its own.
@@ -34,8 +34,7 @@ class AgentNetwork(nn.Module):
         copies = 1 if share_parameters else n_agents
         self.fc1 = nn.ModuleList(nn.Linear(in_dim, hidden_dim) for _ in range(copies))
         self.core = nn.ModuleList(
-            (nn.GRUCell(hidden_dim, hidden_dim) if use_rnn else nn.Linear(hidden_dim, hidden_dim))
-            for _ in range(copies)
+            (nn.GRU(hidden_dim, hidden_dim) if use_rnn else nn.Linear(hidden_dim, hidden_dim)) for _ in range(copies)
         )
         self.fc2 = nn.ModuleList(nn.Linear(hidden_dim, n_actions) for _ in range(copies))
         self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
@@ -57,8 +56,35 @@ class AgentNetwork(nn.Module):
 
     def _one(self, k: int, x: th.Tensor, h: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
         x = F.relu(self.fc1[k](x))
-        h = self.core[k](x, h) if self.use_rnn else F.relu(self.core[k](x))
+        if self.use_rnn:
+            _, h = self.core[k](x.unsqueeze(0), h.unsqueeze(0).contiguous())
+            h = h.squeeze(0)
+        else:
+            h = F.relu(self.core[k](x))
         return self.fc2[k](h), h
+
+    def forward_sequence(self, obs: th.Tensor) -> th.Tensor:
+        """Q-values for whole episodes ``[batch, time, n_agents, obs_dim]`` from a zero state.
+
+        The recurrent core runs over the time axis in one call (no Python loop).
+        """
+        batch, steps = obs.shape[:2]
+        if self.add_agent_id:
+            obs = th.cat([obs, self.agent_ids.expand(batch, steps, -1, -1)], dim=-1)
+        if self.share_parameters:
+            return self._sequence(0, obs)
+        return th.stack([self._sequence(i, obs[:, :, i : i + 1])[:, :, 0] for i in range(self.n_agents)], dim=2)
+
+    def _sequence(self, k: int, obs: th.Tensor) -> th.Tensor:
+        batch, steps, agents = obs.shape[:3]
+        x = F.relu(self.fc1[k](obs))
+        if self.use_rnn:
+            seq = x.permute(1, 0, 2, 3).reshape(steps, batch * agents, -1)
+            out, _ = self.core[k](seq)
+            h = out.view(steps, batch, agents, -1).permute(1, 0, 2, 3)
+        else:
+            h = F.relu(self.core[k](x))
+        return self.fc2[k](h)
 
 
 class VDNMixer(nn.Module):

@@ -374,16 +374,7 @@ class ValueBasedAlgorithm:
         return float(loss.detach())
 
     def _unroll(self, net: AgentNetwork, obs: th.Tensor) -> th.Tensor:
-        B, T1 = obs.shape[:2]
-        if not net.use_rnn:
-            q, _ = net(obs.reshape(B * T1, *obs.shape[2:]))
-            return q.view(B, T1, *q.shape[1:])
-        hidden = None
-        out = []
-        for t in range(T1):
-            q, hidden = net(obs[:, t], hidden)
-            out.append(q)
-        return th.stack(out, dim=1)
+        return net.forward_sequence(obs)
 
     def _update_targets(self) -> None:
         interval = self.config.target_update_interval

@@ -1,0 +1,51 @@
+"""Environment steps per second during training, beside EPyMARL's on the same task and machine.
+
+Runs each algorithm with its default (EPyMARL) hyperparameters on LBF
+8x8-2p-3f with one torch thread, learning included, and prints steps/s, the
+ratio to EPyMARL's figure measured on this kind of machine
+(``shared/reference/algorithms.md``) and the replay buffer's memory per
+episode relative to a float32 buffer.
+
+    python benchmarks/training_speed.py [--steps 30000] [--algos iql vdn qmix]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import torch
+
+import troupe_envs
+from troupe_baselines import ALGORITHMS
+
+EPYMARL_STEPS_PER_SECOND = {"iql": 411, "vdn": 528, "qmix": 706}  # LBF 8x8-2p-3f, 2 cores, 1 torch thread
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=30_000)
+    parser.add_argument("--task", default="lbf/8x8-2p-3f-v0")
+    parser.add_argument("--algos", nargs="+", default=list(ALGORITHMS))
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+    print("| algorithm | steps | ours steps/s | EPyMARL steps/s | ours/EPyMARL | buffer bytes/episode (vs float32) |")
+    print("|---|---|---|---|---|---|")
+    for name in args.algos:
+        model = ALGORITHMS[name](troupe_envs.make(args.task), seed=0)
+        start = time.perf_counter()
+        model.learn(args.steps)
+        sps = model.num_timesteps / (time.perf_counter() - start)
+        ref = EPYMARL_STEPS_PER_SECOND.get(name)
+        ratio = f"{sps / ref:.1f}x" if ref and args.task == "lbf/8x8-2p-3f-v0" else "-"
+        buf = model.buffer
+        share = buf.bytes_per_episode() / buf.float32_bytes_per_episode()
+        print(
+            f"| {name} | {model.num_timesteps} | {sps:,.0f} | {ref or '-'} | {ratio} "
+            f"| {buf.bytes_per_episode():,.0f} ({share:.0%}) |",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
