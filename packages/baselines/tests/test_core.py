@@ -263,3 +263,12 @@ def test_whole_episode_unroll_equals_stepping(share, use_rnn):
         q, hidden = net(obs[:, t], hidden)
         steps.append(q)
     th.testing.assert_close(net.forward_sequence(obs), th.stack(steps, dim=1))
+
+
+def test_importing_troupe_baselines_does_not_import_troupe_envs():
+    import subprocess
+    import sys
+
+    code = "import sys, troupe_baselines, troupe_baselines.cli; print('troupe_envs' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"

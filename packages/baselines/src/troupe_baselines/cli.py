@@ -99,6 +99,11 @@ def train_parser() -> argparse.ArgumentParser:
         "--resume", type=Path, metavar="RUN", help="continue the run in this folder from its last checkpoint"
     )
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    p.add_argument(
+        "--log-formats",
+        default="stdout,csv",
+        help="SB3 logger outputs: any of stdout, csv, json, log, tensorboard (needs tensorboard) (default stdout,csv)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -147,7 +152,7 @@ def train_main(argv: list[str] | None = None) -> int:
             "hyperparameters": dataclasses.asdict(model.config),
         }
         _write_json(run_dir / "run.json", info)
-    model.set_logger(configure(str(run_dir), ["stdout", "csv"]))
+    model.set_logger(configure(str(run_dir), [f.strip() for f in args.log_formats.split(",") if f.strip()]))
     evaluation = EvalCallback(
         factory(), args.eval_freq, args.eval_episodes, log_path=run_dir, best_model_save_path=run_dir
     )
