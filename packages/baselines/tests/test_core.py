@@ -272,3 +272,15 @@ def test_importing_troupe_baselines_does_not_import_troupe_envs():
     code = "import sys, troupe_baselines, troupe_baselines.cli; print('troupe_envs' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_evaluations_repeat_under_a_seed(tmp_path):
+    from troupe_baselines.common.callbacks import EvalCallback
+
+    def run():
+        model = VDN(small_lbf(), seed=2, batch_size=8)
+        callback = EvalCallback(small_lbf(), eval_freq=500, n_eval_episodes=4)
+        model.learn(1200, callback=callback)
+        return callback.results
+
+    assert run() == run()

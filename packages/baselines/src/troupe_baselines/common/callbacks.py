@@ -54,6 +54,7 @@ class EvalCallback(EventCallback):
         self.results: list[list[float]] = []
         self.win_rates: list[float] = []
         self._last_step = 0
+        self._seeded = False
 
     def _init_callback(self) -> None:
         if not isinstance(self.eval_env, MultiAgentEnvAdapter):
@@ -79,7 +80,11 @@ class EvalCallback(EventCallback):
         return keep_going
 
     def evaluate(self) -> bool:
-        result = self.model.evaluate(self.eval_env, self.n_eval_episodes)
+        # the first evaluation seeds the eval env from the model's seed, so evaluations repeat too
+        seed = None
+        if not self._seeded and self.model.seed is not None:
+            seed, self._seeded = self.model.seed + 1_000_003, True
+        result = self.model.evaluate(self.eval_env, self.n_eval_episodes, seed=seed)
         step = self.model.num_timesteps
         self.timesteps.append(step)
         self.results.append(result["returns"])

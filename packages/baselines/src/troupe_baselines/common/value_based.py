@@ -223,14 +223,14 @@ class ValueBasedAlgorithm:
 
     # ------------------------------------------------------------ collecting
     def _collect(
-        self, epsilon: float, env: MultiAgentEnvAdapter | None = None, store: bool = True
+        self, epsilon: float, env: MultiAgentEnvAdapter | None = None, store: bool = True, seed: int | None = None
     ) -> tuple[list[float], list[int], list[dict]]:
-        """Run one episode in every env of ``env`` (default: the training env)."""
+        """Run one episode in every env of ``env`` (default: the training env); ``seed`` reseeds the envs."""
         env = env or self.env
         assert env is not None
-        seeds = None
-        if self.n_episodes == 0 and env is self.env and self.seed is not None:
-            seeds = [self.seed + e for e in range(env.n_envs)]
+        if seed is None and self.n_episodes == 0 and env is self.env and self.seed is not None:
+            seed = self.seed
+        seeds = None if seed is None else [seed + e for e in range(env.n_envs)]
         obs, state, avail = env.reset(seeds)
         E, T = env.n_envs, env.episode_limit
         n = len(self.spaces.agents)
@@ -392,12 +392,18 @@ class ValueBasedAlgorithm:
                         tp.mul_(1 - interval).add_(interval * p)
 
     # ------------------------------------------------------------ evaluation
-    def evaluate(self, env: Any, n_episodes: int = 10, episode_limit: int | None = None) -> dict[str, float]:
-        """Greedy episodes on ``env``: mean and std of the team return, and the win rate if reported."""
+    def evaluate(
+        self, env: Any, n_episodes: int = 10, episode_limit: int | None = None, seed: int | None = None
+    ) -> dict[str, float]:
+        """Greedy episodes on ``env``: mean and std of the team return, and the win rate if reported.
+
+        ``seed`` reseeds the env first; without it the env's own random stream continues.
+        """
         adapter = self._adapt(env, episode_limit) if not isinstance(env, MultiAgentEnvAdapter) else env
         returns, wins = [], []
         while len(returns) < n_episodes:
-            r, _, infos = self._collect(0.0, adapter, store=False)
+            r, _, infos = self._collect(0.0, adapter, store=False, seed=seed)
+            seed = None
             returns.extend(r)
             wins.extend(info["battle_won"] for info in infos if "battle_won" in info)
         returns = returns[:n_episodes]
