@@ -52,6 +52,7 @@ class ValueBasedConfig:
     epsilon_start: float = 1.0
     epsilon_finish: float = 0.05
     epsilon_anneal_time: int = 50_000
+    evaluation_epsilon: float = 0.0  # exploration during evaluations (EPyMARL's name)
     double_q: bool = True
     grad_norm_clip: float = 10.0
     standardise_rewards: bool = True
@@ -395,14 +396,15 @@ class ValueBasedAlgorithm:
     def evaluate(
         self, env: Any, n_episodes: int = 10, episode_limit: int | None = None, seed: int | None = None
     ) -> dict[str, float]:
-        """Greedy episodes on ``env``: mean and std of the team return, and the win rate if reported.
+        """Evaluation episodes on ``env``: mean and std of the team return, and the win rate if reported.
 
-        ``seed`` reseeds the env first; without it the env's own random stream continues.
+        Actions are greedy, or epsilon-greedy with ``evaluation_epsilon``; ``seed``
+        reseeds the env first, without it the env's own random stream continues.
         """
         adapter = self._adapt(env, episode_limit) if not isinstance(env, MultiAgentEnvAdapter) else env
         returns, wins = [], []
         while len(returns) < n_episodes:
-            r, _, infos = self._collect(0.0, adapter, store=False, seed=seed)
+            r, _, infos = self._collect(self.config.evaluation_epsilon, adapter, store=False, seed=seed)
             seed = None
             returns.extend(r)
             wins.extend(info["battle_won"] for info in infos if "battle_won" in info)
