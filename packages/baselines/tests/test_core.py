@@ -284,3 +284,10 @@ def test_evaluations_repeat_under_a_seed(tmp_path):
         return callback.results
 
     assert run() == run()
+
+
+def test_several_envs_collect_together():
+    model = VDN(small_lbf, n_envs=3, seed=0, batch_size=8)  # a factory: one env per collector
+    model.learn(1000)
+    assert model.env.n_envs == 3 and model.n_episodes % 3 == 0
+    assert model.buffer.size == model.n_episodes
