@@ -1,6 +1,6 @@
 """Environment steps per second during training, beside EPyMARL's on the same task and machine.
 
-Runs each algorithm with its default (EPyMARL) hyperparameters on LBF
+Runs each algorithm with EPyMARL's shipped hyperparameters on LBF
 8x8-2p-3f with one torch thread, learning included, and prints steps/s, the
 ratio to EPyMARL's figure measured on this kind of machine
 (``shared/reference/algorithms.md``) and the replay buffer's memory per
@@ -20,6 +20,8 @@ import troupe_envs
 from troupe_baselines import ALGORITHMS
 
 EPYMARL_STEPS_PER_SECOND = {"iql": 411, "vdn": 528, "qmix": 706}  # LBF 8x8-2p-3f, 2 cores, 1 torch thread
+# EPyMARL's shipped configs, so that both sides run the same networks (our QMIX defaults to GRU agents)
+EPYMARL_CONFIG = {"iql": {}, "vdn": {}, "qmix": {"use_rnn": False, "hidden_dim": 64}}
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -32,7 +34,7 @@ def main(argv: list[str] | None = None) -> None:
     print("| algorithm | steps | ours steps/s | EPyMARL steps/s | ours/EPyMARL | buffer bytes/episode (vs float32) |")
     print("|---|---|---|---|---|---|")
     for name in args.algos:
-        model = ALGORITHMS[name](troupe_envs.make(args.task), seed=0)
+        model = ALGORITHMS[name](troupe_envs.make(args.task), seed=0, **EPYMARL_CONFIG.get(name, {}))
         start = time.perf_counter()
         model.learn(args.steps)
         sps = model.num_timesteps / (time.perf_counter() - start)
