@@ -23,6 +23,8 @@ $(VENV)/.installed-run: $(BIN)/python packages/envs/pyproject.toml packages/metr
 $(VENV)/.installed-test: $(VENV)/.installed-run pyproject.toml
 	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render,test]" -e "packages/metrics[plot,test]" \
 		-e "packages/baselines[test]" "ruff>=0.6" "pytest-xdist>=3"
+	# mpe2 for the baselines' third-party-env test; --no-deps keeps its pygame-ce off (pygame is here)
+	$(BIN)/pip install $(PIP_FLAGS) --no-deps "mpe2==1.1.1"
 	touch $@
 
 # the main job: train QMIX on LBF for a few minutes, then the troupe-metrics report of the run

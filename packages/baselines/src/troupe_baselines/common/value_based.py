@@ -71,6 +71,7 @@ class Spaces:
     n_actions: int
     state_dim: int
     episode_limit: int
+    agent_actions: tuple[int, ...] = ()  # each agent's own number of actions (the rest is padding)
 
 
 class ValueBasedAlgorithm:
@@ -99,8 +100,9 @@ class ValueBasedAlgorithm:
         self.env: MultiAgentEnvAdapter | None = None
         if env is not None:
             self.env = self._adapt(env, episode_limit)
+            a = self.env
             spaces = Spaces(
-                tuple(self.env.agents), self.env.obs_dim, self.env.n_actions, self.env.state_dim, self.env.episode_limit
+                tuple(a.agents), a.obs_dim, a.n_actions, a.state_dim, a.episode_limit, tuple(a.agent_actions)
             )
         elif _spaces is None:
             raise ValueError("give an env (a PettingZoo ParallelEnv, a list of env factories, or an adapter)")
@@ -190,7 +192,9 @@ class ValueBasedAlgorithm:
         """
         s = self.spaces
         obs = np.zeros((1, len(s.agents), s.obs_dim), np.float32)
-        avail = np.ones((1, len(s.agents), s.n_actions), bool)
+        avail = np.zeros((1, len(s.agents), s.n_actions), bool)
+        for i, n in enumerate(s.agent_actions or [s.n_actions] * len(s.agents)):
+            avail[0, i, :n] = True  # padded actions are never chosen
         for i, agent in enumerate(s.agents):
             if agent not in observation:
                 avail[0, i] = False
@@ -476,12 +480,17 @@ class ValueBasedAlgorithm:
             raise ModelFileError(
                 path, f"holds a {metadata.get('algorithm')!r} model, not {cls.name!r}; load it with that class"
             )
-        spaces = Spaces(**{**metadata["spaces"], "agents": tuple(metadata["spaces"]["agents"])})
+        saved = metadata["spaces"]
+        spaces = Spaces(
+            **{**saved, "agents": tuple(saved["agents"]), "agent_actions": tuple(saved.get("agent_actions", ()))}
+        )
         hyper = {**metadata["hyperparameters"], **overrides}
         model = cls(None, seed=metadata.get("seed"), device=device, _spaces=spaces, **hyper)
         if env is not None:
             adapter = model._adapt(env, spaces.episode_limit)
             got = (tuple(adapter.agents), adapter.obs_dim, adapter.n_actions, adapter.state_dim)
+            if spaces.agent_actions and tuple(adapter.agent_actions) != spaces.agent_actions:
+                got = (*got, tuple(adapter.agent_actions))
             want = (spaces.agents, spaces.obs_dim, spaces.n_actions, spaces.state_dim)
             if got != want:
                 raise ModelFileError(path, f"was trained on agents/obs/actions/state {want}, the env has {got}")
