@@ -101,9 +101,16 @@ def _report(args: argparse.Namespace) -> int:
             out / "reliability.md", _ranking_markdown(reliability) + "\n" + _comparisons_markdown(comparisons)
         )
     write_csv(runs, out / "runs.csv", metrics=[args.metric])
-    if not args.no_figures:
+    figures = not args.no_figures
+    if figures:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            print('(figures skipped: matplotlib is missing; pip install "troupe-metrics[plot]")')
+            figures = False
+    if figures:
         _figures(runs, args, normalised, reliability, out)
-    print(f"wrote tables{'' if args.no_figures else ' and figures'} to {out}/")
+    print(f"wrote tables{' and figures' if figures else ''} to {out}/")
     return 0
 
 
