@@ -92,3 +92,26 @@ def test_yaml_config(tmp_path):
     )
     info = json.loads(next(tmp_path.glob("qmix-*/run.json")).read_text())
     assert info["hyperparameters"]["learning_rate"] == 0.001 and info["hyperparameters"]["mixing_embed_dim"] == 16
+
+
+def test_env_given_as_module_callable(tmp_path):
+    args = [
+        "--algo",
+        "vdn",
+        "--env",
+        "troupe_envs.lbf_v0:parallel_env",
+        "--timesteps",
+        "300",
+        "--eval-freq",
+        "1000",
+        "--eval-episodes",
+        "2",
+        "--out",
+        str(tmp_path),
+        "--no-progress",
+    ]
+    assert train_main(args) == 0
+    info = json.loads(next(tmp_path.glob("vdn-*/run.json")).read_text())
+    assert info["env"] == "troupe_envs.lbf_v0:parallel_env"
+    with pytest.raises(SystemExit, match="cannot load env"):
+        train_main(["--algo", "vdn", "--env", "no_such_module:make", "--out", str(tmp_path)])
