@@ -30,5 +30,5 @@ def test_learns_clearly_better_than_random(cls, steps, seed):
     baseline = random_return()  # about 0.35: random agents collect a third of the food
     model = cls(small_lbf(), seed=seed, epsilon_anneal_time=steps // 2)
     model.learn(steps)
-    trained = model.evaluate(small_lbf(), n_episodes=100)["mean_return"]
+    trained = model.evaluate(small_lbf(), n_episodes=100, seed=12345)["mean_return"]  # seeded: repeatable
     assert trained > baseline + 0.15, (trained, baseline)
