@@ -81,7 +81,7 @@ def test_state_keeps_a_slot_per_food_and_empties_it_when_collected():
 
 
 # ------------------------------------------------- spaces over random play
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40, deadline=None, derandomize=True)  # the same examples in every run
 @given(
     size=st.integers(3, 12),
     players=st.integers(1, 5),
