@@ -270,9 +270,11 @@ def test_troupe_baselines_run_folder(tmp_path):
         timesteps=np.array([0, 50]),
         results=np.array([[0.0, 0.2], [0.5, 0.7]]),
         ep_lengths=np.zeros((2, 2)),
+        win_rates=np.array([0.0, 0.5]),
     )
     (run / "progress.csv").write_text("time/total_timesteps,train/loss\n50,1.5\n")
     [r] = load_runs(tmp_path)
     assert (r.algorithm, r.task, r.seed, r.env) == ("qmix", "lbf/8x8-2p-3f-v0", 3, "lbf")
     assert r.config == {"learning_rate": 0.0005}
     np.testing.assert_allclose(r.curve("return").values, [0.1, 0.6])
+    np.testing.assert_allclose(r.curve("win_rate").values, [0.0, 0.5])

@@ -98,6 +98,7 @@ def read_evaluations(path: Path) -> tuple[dict[str, Curve], dict[str, EpisodeRet
     try:
         with np.load(path, allow_pickle=False) as data:
             timesteps, results = data["timesteps"], data["results"]
+            win_rates = data["win_rates"] if "win_rates" in data else None  # troupe-baselines adds these
     except KeyError as err:
         raise LogFormatError(
             path, f"has no {err.args[0]!r} array; SB3's EvalCallback writes timesteps and results"
@@ -109,6 +110,8 @@ def read_evaluations(path: Path) -> tuple[dict[str, Curve], dict[str, EpisodeRet
         raise LogFormatError(path, f"results must be (evaluations, episodes), got {results.shape}")
     curves: dict[str, Curve] = {}
     add_curve(curves, "return", timesteps, results.mean(axis=1))
+    if win_rates is not None and win_rates.shape == timesteps.shape:
+        add_curve(curves, "win_rate", timesteps, win_rates)
     episodes = {"return": EpisodeReturns(timesteps, tuple(results))}
     return curves, episodes
 
