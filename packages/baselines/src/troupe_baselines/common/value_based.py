@@ -550,9 +550,6 @@ class ValueBasedAlgorithm:
         return model
 
     def __repr__(self) -> str:
-        changed = {
-            k: v
-            for k, v in dataclasses.asdict(self.config).items()
-            if v != {**dataclasses.asdict(ValueBasedConfig()), **self.defaults}[k]
-        }
+        defaults = {**dataclasses.asdict(ValueBasedConfig()), **self.defaults}
+        changed = {k: v for k, v in dataclasses.asdict(self.config).items() if v != defaults[k]}
         return f"{type(self).__name__}(agents={list(self.spaces.agents)}, steps={self.num_timesteps}, {changed})"

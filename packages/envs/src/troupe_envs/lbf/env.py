@@ -73,8 +73,7 @@ class LBFEnv(TroupeParallelEnv):
         obs = dict(zip(agents, self._observe(game)))
         if self.render_mode == "human":
             self.render()
-        masks = observations.MASKS
-        infos = {a: {"action_mask": masks[bits].copy()} for a, bits in zip(agents, game.valid)}
+        infos = self._infos()
         return (
             obs,
             dict(zip(agents, rewards)),

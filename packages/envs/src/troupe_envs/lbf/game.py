@@ -253,7 +253,3 @@ class ForagingGame:
             if food:
                 bits |= 1 << LOAD
             valid[i] = bits
-
-    @property
-    def all_food_collected(self) -> bool:
-        return not self.food_cells

@@ -22,11 +22,6 @@ from troupe_envs.lbf.game import ForagingGame
 MASKS = tuple(np.array([(bits >> a) & 1 for a in range(6)], dtype=np.int8) for bits in range(64))
 
 
-def action_mask(bits: int) -> np.ndarray:
-    """The int8 mask of the legal actions encoded in ``bits`` (bit ``a`` <=> action ``a``), a fresh array."""
-    return MASKS[bits].copy()
-
-
 def observation_space(config: LBFConfig) -> spaces.Box:
     rows, cols = config.shape
     fmax = config.max_food_level_value

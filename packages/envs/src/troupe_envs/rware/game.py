@@ -16,7 +16,6 @@ from troupe_envs.rware.layout import Layout
 NOOP, FORWARD, LEFT, RIGHT, TOGGLE_LOAD = range(5)
 ACTION_NAMES = ("NOOP", "FORWARD", "LEFT", "RIGHT", "TOGGLE_LOAD")
 UP, DOWN, LEFT_DIR, RIGHT_DIR = range(4)  # headings, as the original's Direction
-DIRECTION_NAMES = ("UP", "DOWN", "LEFT", "RIGHT")
 # turning: the clockwise order of headings
 _CLOCKWISE = (UP, RIGHT_DIR, DOWN, LEFT_DIR)
 TURN_RIGHT = tuple(_CLOCKWISE[(_CLOCKWISE.index(d) + 1) % 4] for d in range(4))
