@@ -40,6 +40,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--eval-freq", type=int, default=50_000)
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a hyperparameter")
+    parser.add_argument("--log-dir", default=None, help="keep each seed's evaluations.npz under this folder")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     hyper = {
@@ -51,7 +52,10 @@ def main(argv: list[str] | None = None) -> None:
     maxima = []
     for seed in args.seeds:
         model = ALGORITHMS[args.algo](troupe_envs.make(args.task), seed=seed, **hyper)
-        evaluation = EvalCallback(troupe_envs.make(args.task), args.eval_freq, args.eval_episodes)
+        log_path = None if args.log_dir is None else f"{args.log_dir}/{args.algo}-seed{seed}"
+        evaluation = EvalCallback(
+            troupe_envs.make(args.task), args.eval_freq, args.eval_episodes, log_path=log_path, verbose=1
+        )
         start = time.perf_counter()
         model.learn(args.steps, callback=evaluation)
         evaluation.evaluate()

@@ -86,14 +86,19 @@ def test_adapter_pads_observations_and_actions_and_masks():
     assert trunc[0] and not term[0] and not adapter.running[0]
 
 
-def test_adapter_uses_state_and_team_reward():
+def test_adapter_uses_state_and_keeps_each_agents_reward():
     adapter = MultiAgentEnvAdapter(troupe_envs.make("mpe/adversary-v0"))
     assert adapter.obs_dim == 10 and adapter.state_dim == 28 and adapter.episode_limit == 25
     _obs, state, _ = adapter.reset([0])
     env = adapter.envs[0]
     np.testing.assert_array_equal(state[0], env.state())
+    twin = troupe_envs.make("mpe/adversary-v0")
+    twin.reset(seed=0)
+    _, rewards, *_ = twin.step(dict.fromkeys(twin.agents, 0))
     *_, reward, _, _, _ = adapter.step(np.zeros((1, 3), int))
-    assert reward.shape == (1,)
+    assert reward.shape == (1, 3)
+    np.testing.assert_allclose(reward[0], [rewards[a] for a in adapter.agents], rtol=1e-6)
+    assert reward[0, 0] != reward[0, 1]  # general-sum: the adversary is rewarded differently
 
 
 def test_adapter_rejects_continuous_actions_and_unknown_limits():
@@ -109,7 +114,7 @@ def test_adapter_rejects_continuous_actions_and_unknown_limits():
 def test_buffer_stores_small_integers_compactly_and_switches_when_needed():
     buf = EpisodeReplayBuffer(4, 3, 2, 2, 4, 3)
     obs = np.array([[[1, -1], [2, 3]]] * 4, np.float32)
-    args = (np.zeros((4, 4)), np.ones((4, 2, 3), bool), np.zeros((3, 2), int), np.ones(3), np.zeros(3, bool))
+    args = (np.zeros((4, 4)), np.ones((4, 2, 3), bool), np.zeros((3, 2), int), np.ones((3, 2)), np.zeros(3, bool))
     buf.add(obs, *args)
     assert buf.obs.dtype == np.int8
     buf.add(obs + 0.5, *args)  # not integers any more: stored as float32, the old episode intact

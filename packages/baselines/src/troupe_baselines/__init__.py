@@ -7,12 +7,42 @@
 
 __version__ = "0.1.0"
 
+from troupe_baselines.central_v import CentralV
+from troupe_baselines.coma import COMA
 from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter
 from troupe_baselines.common.save_util import ModelFileError
+from troupe_baselines.ia2c import IA2C
+from troupe_baselines.ippo import IPPO
 from troupe_baselines.iql import IQL
+from troupe_baselines.maddpg import MADDPG
+from troupe_baselines.mappo import MAPPO
 from troupe_baselines.qmix import QMIX
 from troupe_baselines.vdn import VDN
 
-ALGORITHMS = {"iql": IQL, "vdn": VDN, "qmix": QMIX}
+ALGORITHMS = {
+    "iql": IQL,
+    "vdn": VDN,
+    "qmix": QMIX,
+    "ia2c": IA2C,
+    "central_v": CentralV,
+    "coma": COMA,
+    "maddpg": MADDPG,
+    "ippo": IPPO,
+    "mappo": MAPPO,
+}
 
-__all__ = ["ALGORITHMS", "IQL", "QMIX", "VDN", "ModelFileError", "MultiAgentEnvAdapter", "__version__"]
+__all__ = [
+    "ALGORITHMS",
+    "COMA",
+    "IA2C",
+    "IPPO",
+    "IQL",
+    "MADDPG",
+    "MAPPO",
+    "QMIX",
+    "VDN",
+    "CentralV",
+    "ModelFileError",
+    "MultiAgentEnvAdapter",
+    "__version__",
+]

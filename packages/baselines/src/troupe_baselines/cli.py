@@ -29,7 +29,6 @@ from stable_baselines3.common.logger import configure
 import troupe_baselines
 from troupe_baselines import ALGORITHMS
 from troupe_baselines.common.callbacks import CheckpointCallback, EvalCallback
-from troupe_baselines.common.value_based import ValueBasedConfig
 
 
 def make_env_factory(spec: str, env_kwargs: dict[str, Any] | None = None, render_mode: str | None = None):
@@ -59,7 +58,7 @@ def _parse_value(text: str) -> Any:
         return text
 
 
-def _hyperparameters(args: argparse.Namespace) -> dict[str, Any]:
+def _hyperparameters(args: argparse.Namespace, config_class: type) -> dict[str, Any]:
     values: dict[str, Any] = {}
     if args.config:
         import yaml
@@ -74,7 +73,7 @@ def _hyperparameters(args: argparse.Namespace) -> dict[str, Any]:
         if not sep:
             raise SystemExit(f"troupe-train: --set takes key=value, got {item!r}")
         values[key.strip()] = _parse_value(value.strip())
-    known = {f.name for f in dataclasses.fields(ValueBasedConfig)}
+    known = {f.name for f in dataclasses.fields(config_class)}
     unknown = sorted(set(values) - known)
     if unknown:
         raise SystemExit(f"troupe-train: unknown hyperparameter(s) {unknown}; they are {sorted(known)}")
@@ -130,9 +129,10 @@ def train_main(argv: list[str] | None = None) -> int:
         if not args.algo or not args.env:
             raise SystemExit("troupe-train: give --algo and --env (or --resume RUN)")
         cls = ALGORITHMS[args.algo]
-        hyper = _hyperparameters(args)
+        hyper = _hyperparameters(args, cls.config_class)
         factory = make_env_factory(args.env)
-        model = cls([factory for _ in range(hyper.get("n_envs", 1))], seed=args.seed, **hyper)
+        n_envs = hyper.get("n_envs", cls.defaults.get("n_envs", cls.config_class.n_envs))
+        model = cls([factory for _ in range(n_envs)], seed=args.seed, **hyper)
         safe_env = args.env.replace("/", "_").replace(":", "_")
         run_dir = args.out / f"{args.algo}-{safe_env}-seed{args.seed}"
         if run_dir.exists() and any(run_dir.iterdir()):

@@ -22,7 +22,7 @@ class EpisodeBatch:
     state: np.ndarray  # [B, T+1, S] float32
     avail: np.ndarray  # [B, T+1, N, A] bool
     actions: np.ndarray  # [B, T, N] int64
-    reward: np.ndarray  # [B, T] float32
+    reward: np.ndarray  # [B, T, N] float32, each agent's own reward
     terminated: np.ndarray  # [B, T] bool
     filled: np.ndarray  # [B, T] bool
 
@@ -49,7 +49,7 @@ class EpisodeReplayBuffer:
         self.n_actions = n_actions
         self.avail = np.zeros((capacity, T + 1, n_agents, (n_actions + 7) // 8), np.uint8)  # bit-packed masks
         self.actions = np.zeros((capacity, T, n_agents), np.uint8 if n_actions <= 256 else np.int64)
-        self.reward = np.zeros((capacity, T), np.float32)
+        self.reward = np.zeros((capacity, T, n_agents), np.float32)
         self.terminated = np.zeros((capacity, T), bool)
         self.filled = np.zeros((capacity, T), bool)
         self.pos = 0
@@ -85,6 +85,18 @@ class EpisodeReplayBuffer:
         self.filled[i, :t] = True
         self.pos = (self.pos + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
+
+    def add_episodes(self, batch: EpisodeBatch, lengths: np.ndarray) -> None:
+        """Add every episode of a collected batch, each trimmed to its length."""
+        for e, t in enumerate(lengths):
+            self.add(
+                batch.obs[e, : t + 1],
+                batch.state[e, : t + 1],
+                batch.avail[e, : t + 1],
+                batch.actions[e, :t],
+                batch.reward[e, :t],
+                batch.terminated[e, :t],
+            )
 
     def can_sample(self, batch_size: int) -> bool:
         return self.size >= batch_size

@@ -89,13 +89,13 @@ class MultiAgentEnvAdapter:
     def step(self, actions: np.ndarray):
         """Step the running envs with ``actions [env, agent]``.
 
-        Returns ``(obs, state, avail, reward [env], terminated [env], truncated [env], info)``;
+        Returns ``(obs, state, avail, reward [env, agent], terminated [env], truncated [env], info)``;
         envs that are not running return zeros and do not move.
         """
         obs = np.zeros((self.n_envs, self.n_agents, self.obs_dim), np.float32)
         state = np.zeros((self.n_envs, self.state_dim), np.float32)
         avail = np.zeros((self.n_envs, self.n_agents, self.n_actions), bool)
-        reward = np.zeros(self.n_envs, np.float32)
+        reward = np.zeros((self.n_envs, self.n_agents), np.float32)
         terminated = np.zeros(self.n_envs, bool)
         truncated = np.zeros(self.n_envs, bool)
         info: list[dict] = [{} for _ in self.envs]
@@ -105,7 +105,9 @@ class MultiAgentEnvAdapter:
             live = list(env.agents)
             joint = {a: int(actions[e, i]) for i, a in enumerate(self.agents) if a in live}
             o, r, term, _trunc, infos = env.step(joint)
-            reward[e] = float(sum(r.values()))
+            for i, agent in enumerate(self.agents):
+                if agent in r:
+                    reward[e, i] = r[agent]
             ended = not env.agents
             if ended:
                 terminated[e] = bool(any(term.values()))  # a true terminal state wins over a time-out

@@ -136,3 +136,33 @@ class QMixer(nn.Module):
         w2 = th.abs(self.hyper_w2(s)).view(-1, self.embed, 1)
         q_tot = th.bmm(hidden, w2) + self.value(s).view(-1, 1, 1)
         return q_tot.view(*lead, 1)
+
+
+class CriticNetwork(nn.Module):
+    """A three-layer ReLU MLP per agent: ``[..., n_agents, in_dim] -> [..., n_agents, out_dim]``.
+
+    With ``share_parameters`` one network serves every agent (its inputs then
+    carry the agent id); otherwise each agent has its own.
+    """
+
+    def __init__(
+        self, in_dim: int, out_dim: int, n_agents: int, hidden_dim: int = 128, share_parameters: bool = True
+    ) -> None:
+        super().__init__()
+        self.n_agents, self.share_parameters = n_agents, share_parameters
+        copies = 1 if share_parameters else n_agents
+        self.nets = nn.ModuleList(
+            nn.Sequential(
+                nn.Linear(in_dim, hidden_dim),
+                nn.ReLU(),
+                nn.Linear(hidden_dim, hidden_dim),
+                nn.ReLU(),
+                nn.Linear(hidden_dim, out_dim),
+            )
+            for _ in range(copies)
+        )
+
+    def forward(self, inputs: th.Tensor) -> th.Tensor:
+        if self.share_parameters:
+            return self.nets[0](inputs)
+        return th.stack([net(inputs[..., i, :]) for i, net in enumerate(self.nets)], dim=-2)

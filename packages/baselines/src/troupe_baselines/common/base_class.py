@@ -1,0 +1,523 @@
+"""What every algorithm shares: construction, acting, episode collection, the learn loop, evaluation and I/O.
+
+A family (off-policy, on-policy) subclasses :class:`MultiAgentAlgorithm` and
+fills in three hooks: ``_build`` (networks and optimisers), ``_policy_step``
+(actions for a batch of observations) and ``_learn_step`` (collect, then
+train).  Arrays keep the agent axis explicit: ``[env, agent, ...]`` when
+acting, ``[episode, time, agent, ...]`` when learning.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import json
+import time
+from collections import deque
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.logger import Logger, make_output_format
+from stable_baselines3.common.running_mean_std import RunningMeanStd
+from torch import nn
+
+from troupe_baselines.common.buffers import EpisodeBatch
+from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter
+from troupe_baselines.common.save_util import ModelFileError, load_model, save_model
+
+Self = TypeVar("Self", bound="MultiAgentAlgorithm")
+
+
+@dataclasses.dataclass(frozen=True)
+class Spaces:
+    """What a model must know of its env (saved with it)."""
+
+    agents: tuple[str, ...]
+    obs_dim: int
+    n_actions: int
+    state_dim: int
+    episode_limit: int
+    agent_actions: tuple[int, ...] = ()  # each agent's own number of actions (the rest is padding)
+
+
+@dataclasses.dataclass
+class Episodes:
+    """Whole episodes collected in one go (one per env), as float arrays with ``T + 1`` observation steps."""
+
+    batch: EpisodeBatch
+    lengths: np.ndarray  # [E]
+    infos: list[dict]  # the last info of each episode (battle_won, ...)
+
+    @property
+    def returns(self) -> np.ndarray:
+        """Team return of each episode (sum over time and agents)."""
+        return self.batch.reward.sum(axis=(1, 2))
+
+
+class MultiAgentAlgorithm:
+    """Base class: ``learn``, ``predict``, ``evaluate``, ``save``/``load``, parameters and logger, SB3 style.
+
+    ``common_reward`` algorithms (VDN, QMIX, COMA) train on the team reward
+    (the sum of the agents' rewards); the others may train each agent on its own.
+    """
+
+    name: ClassVar[str] = "base"
+    config_class: ClassVar[type]
+    defaults: ClassVar[dict[str, Any]] = {}
+    requires_common_reward: ClassVar[bool] = False
+
+    def __init__(
+        self,
+        env: Any = None,
+        *,
+        seed: int | None = None,
+        verbose: int = 0,
+        device: str = "cpu",
+        episode_limit: int | None = None,
+        _spaces: Spaces | None = None,
+        **hyperparameters: Any,
+    ) -> None:
+        names = {f.name for f in dataclasses.fields(self.config_class)}
+        unknown = sorted(set(hyperparameters) - names)
+        if unknown:
+            raise TypeError(f"{type(self).__name__}: unknown hyperparameter(s) {unknown}; they are {sorted(names)}")
+        self.config = self.config_class(**{**self.defaults, **hyperparameters})
+        if self.requires_common_reward and not getattr(self.config, "common_reward", True):
+            raise ValueError(f"{type(self).__name__} learns from the team reward only; common_reward must be True")
+        self.seed, self.verbose, self.device = seed, verbose, th.device(device)
+        self.env: MultiAgentEnvAdapter | None = None
+        if env is not None:
+            self.env = self._adapt(env, episode_limit)
+            a = self.env
+            spaces = Spaces(
+                tuple(a.agents), a.obs_dim, a.n_actions, a.state_dim, a.episode_limit, tuple(a.agent_actions)
+            )
+        elif _spaces is None:
+            raise ValueError("give an env (a PettingZoo ParallelEnv, a list of env factories, or an adapter)")
+        else:
+            spaces = _spaces
+        self.spaces = spaces
+        self.n_agents = len(spaces.agents)
+        self.num_timesteps = 0
+        self.n_updates = 0
+        self.n_episodes = 0
+        self.rng = np.random.default_rng(seed)
+        if seed is not None:
+            th.manual_seed(seed)
+        self.reward_rms = RunningMeanStd(shape=())
+        self._build()
+        self.logger = Logger(folder=None, output_formats=[make_output_format("stdout", "")] if verbose else [])
+        self.ep_returns: deque[float] = deque(maxlen=100)
+
+    # ------------------------------------------------------------------ hooks
+    def _build(self) -> None:
+        """Create the networks, optimisers and buffers."""
+        raise NotImplementedError
+
+    def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
+        """Actions ``[env, agent]`` for ``obs [env, agent, obs_dim]``; ``mode`` is explore, evaluate or greedy."""
+        raise NotImplementedError
+
+    def _learn_step(self) -> Episodes:
+        """Collect episodes and train on them (as the family does); returns what was collected."""
+        raise NotImplementedError
+
+    def _modules(self) -> dict[str, nn.Module]:
+        """Every network, by the name its tensors are saved under."""
+        raise NotImplementedError
+
+    def _optimizers(self) -> dict[str, th.optim.Optimizer]:
+        raise NotImplementedError
+
+    def _resume_extras(self) -> dict[str, bytes]:
+        """Extra files of a resumable checkpoint (a replay buffer, ...)."""
+        return {}
+
+    def _restore_extras(self, extras: dict[str, bytes]) -> None:
+        return None
+
+    _resume_files: ClassVar[tuple[str, ...]] = ()
+
+    # ------------------------------------------------------------------ setup
+    def _adapt(self, env: Any, episode_limit: int | None, training: bool = True) -> MultiAgentEnvAdapter:
+        """The env as an adapter; training takes ``n_envs`` copies, evaluation any number (one env is fine)."""
+        if isinstance(env, MultiAgentEnvAdapter):
+            return env
+        if isinstance(env, (list, tuple)):
+            return MultiAgentEnvAdapter(env, episode_limit)
+        if callable(env) and not hasattr(env, "reset"):
+            return MultiAgentEnvAdapter([env for _ in range(self.config.n_envs)], episode_limit)
+        if training and self.config.n_envs != 1:
+            raise ValueError(
+                f"{type(self).__name__} steps n_envs={self.config.n_envs} envs together: pass a factory "
+                "(a callable making the env) or a list of factories instead of one env, or set n_envs=1"
+            )
+        return MultiAgentEnvAdapter(env, episode_limit)
+
+    def _reward(self, reward: np.ndarray, filled: np.ndarray) -> th.Tensor:
+        """Training rewards ``[B, T, N]``: the team reward for every agent when ``common_reward``, standardised."""
+        c = self.config
+        if getattr(c, "common_reward", True):
+            reward = np.repeat(reward.sum(axis=-1, keepdims=True), reward.shape[-1], axis=-1)
+        if c.standardise_rewards:
+            self.reward_rms.update(reward[filled].reshape(-1))
+            reward = (reward - self.reward_rms.mean) / np.sqrt(self.reward_rms.var + 1e-8)
+        return th.as_tensor(reward, dtype=th.float32, device=self.device)
+
+    # -------------------------------------------------------------- acting
+    def predict(
+        self,
+        observation: Mapping[str, Any],
+        state: np.ndarray | None = None,
+        episode_start: bool | np.ndarray | None = None,
+        deterministic: bool = True,
+        action_masks: Mapping[str, np.ndarray] | None = None,
+    ) -> tuple[dict[str, int], np.ndarray | None]:
+        """Actions for one env's agents (a dict keyed like ``possible_agents``), and the next recurrent state.
+
+        ``state`` is the recurrent state returned by the previous call
+        (``None`` or ``episode_start=True`` starts afresh); ``action_masks``
+        defaults to a dict observation's ``"action_mask"``; masked actions
+        are never chosen.
+        """
+        s = self.spaces
+        obs = np.zeros((1, self.n_agents, s.obs_dim), np.float32)
+        avail = np.zeros((1, self.n_agents, s.n_actions), bool)
+        for i, n in enumerate(s.agent_actions or [s.n_actions] * self.n_agents):
+            avail[0, i, :n] = True  # padded actions are never chosen
+        for i, agent in enumerate(s.agents):
+            if agent not in observation:
+                avail[0, i] = False
+                avail[0, i, 0] = True
+                continue
+            value = observation[agent]
+            mask = None
+            if isinstance(value, Mapping):
+                mask, value = value.get("action_mask"), value["observation"]
+            if action_masks is not None and agent in action_masks:
+                mask = action_masks[agent]
+            flat = np.asarray(value, dtype=np.float32).reshape(-1)
+            if flat.size > s.obs_dim:
+                raise ValueError(
+                    f"observation of {agent!r} has {flat.size} values; the model was trained on {s.obs_dim}"
+                )
+            obs[0, i, : flat.size] = flat
+            if mask is not None:
+                m = np.asarray(mask, dtype=bool).reshape(-1)
+                avail[0, i] = False
+                avail[0, i, : m.size] = m
+                if not m.any():
+                    raise ValueError(f"the action mask of {agent!r} allows no action")
+        if episode_start is not None and np.any(episode_start):
+            state = None
+        hidden = None if state is None else th.as_tensor(state, device=self.device).view(1, self.n_agents, -1)
+        actions, hidden = self._policy_step(obs, avail, hidden, "greedy" if deterministic else "explore")
+        out = {agent: int(actions[0, i]) for i, agent in enumerate(s.agents) if agent in observation}
+        recurrent = isinstance(hidden, th.Tensor) and getattr(self.config, "use_rnn", False)
+        return out, (hidden.cpu().numpy()[0] if recurrent else None)
+
+    # ------------------------------------------------------------ collecting
+    def _collect(
+        self, mode: str = "explore", env: MultiAgentEnvAdapter | None = None, seed: int | None = None
+    ) -> Episodes:
+        """One episode in every env of ``env`` (default: the training env); ``seed`` reseeds the envs first."""
+        env = env or self.env
+        assert env is not None
+        if seed is None and self.n_episodes == 0 and env is self.env and self.seed is not None:
+            seed = self.seed
+        seeds = None if seed is None else [seed + e for e in range(env.n_envs)]
+        obs, state, avail = env.reset(seeds)
+        E, T, n = env.n_envs, env.episode_limit, self.n_agents
+        ep_obs = np.zeros((E, T + 1, n, env.obs_dim), np.float32)
+        ep_state = np.zeros((E, T + 1, env.state_dim), np.float32)
+        ep_avail = np.zeros((E, T + 1, n, env.n_actions), bool)
+        ep_act = np.zeros((E, T, n), np.int64)
+        ep_rew = np.zeros((E, T, n), np.float32)
+        ep_term = np.zeros((E, T), bool)
+        ep_obs[:, 0], ep_state[:, 0], ep_avail[:, 0] = obs, state, avail
+        lengths = np.zeros(E, int)
+        infos: list[dict] = [{} for _ in range(E)]
+        hidden = None
+        for t in range(T):
+            running = env.running.copy()
+            if not running.any():
+                break
+            actions, hidden = self._policy_step(obs, avail, hidden, mode)
+            obs, state, avail, reward, terminated, _truncated, info = env.step(actions)
+            live = np.flatnonzero(running)
+            ep_act[live, t], ep_rew[live, t], ep_term[live, t] = actions[live], reward[live], terminated[live]
+            ep_obs[live, t + 1], ep_state[live, t + 1], ep_avail[live, t + 1] = obs[live], state[live], avail[live]
+            lengths[live] = t + 1
+            for e in live:
+                if info[e]:
+                    infos[e] = info[e]
+        if env.running.any():
+            raise RuntimeError(f"an episode ran past the episode limit of {T} steps; pass episode_limit= to the model")
+        t_max = int(lengths.max())
+        filled = np.arange(T)[None, :] < lengths[:, None]
+        batch = EpisodeBatch(
+            ep_obs[:, : t_max + 1],
+            ep_state[:, : t_max + 1],
+            ep_avail[:, : t_max + 1],
+            ep_act[:, :t_max],
+            ep_rew[:, :t_max],
+            ep_term[:, :t_max],
+            filled[:, :t_max],
+        )
+        return Episodes(batch, lengths, infos)
+
+    # -------------------------------------------------------------- learning
+    def learn(
+        self: Self,
+        total_timesteps: int,
+        callback: BaseCallback | list[BaseCallback] | None = None,
+        log_interval: int = 10,
+        progress_bar: bool = False,
+        reset_num_timesteps: bool = True,
+    ) -> Self:
+        """Train until ``num_timesteps`` (environment steps) reaches ``total_timesteps``."""
+        if self.env is None:
+            raise RuntimeError("this model has no env: load it with load(path, env=...) or set_env(env) to train")
+        if reset_num_timesteps:
+            self.num_timesteps = 0
+        target = total_timesteps if reset_num_timesteps else self.num_timesteps + total_timesteps
+        callback = CallbackList(callback) if isinstance(callback, list) else callback
+        if callback is not None:
+            callback.init_callback(self)
+            callback.on_training_start(locals(), globals())
+        bar = None
+        if progress_bar:
+            from tqdm.auto import tqdm
+
+            bar = tqdm(total=target, initial=self.num_timesteps, unit="step", desc=self.name)
+        start, start_steps = time.perf_counter(), self.num_timesteps
+        collections = 0
+        while self.num_timesteps < target:
+            episodes = self._learn_step()
+            steps = int(episodes.lengths.sum())
+            self.num_timesteps += steps
+            self.n_episodes += len(episodes.lengths)
+            self.ep_returns.extend(episodes.returns.tolist())
+            collections += 1
+            if bar is not None:
+                bar.update(steps)
+            if callback is not None:
+                callback.update_locals(locals())
+                if not callback.on_step():
+                    break
+            if log_interval and collections % log_interval == 0:
+                elapsed = max(time.perf_counter() - start, 1e-9)
+                self.logger.record("time/total_timesteps", self.num_timesteps)
+                self.logger.record("time/fps", int((self.num_timesteps - start_steps) / elapsed))
+                self.logger.record("rollout/ep_rew_mean", float(np.mean(self.ep_returns)))
+                self.logger.record("train/n_updates", self.n_updates)
+                self._log_extra()
+                self.logger.dump(self.num_timesteps)
+        if bar is not None:
+            bar.close()
+        if callback is not None:
+            callback.on_training_end()
+        return self
+
+    def _log_extra(self) -> None:
+        return None
+
+    @staticmethod
+    def _clip_and_step(optimizer: th.optim.Optimizer, loss: th.Tensor, max_norm: float) -> float:
+        optimizer.zero_grad()
+        loss.backward()
+        params = [p for g in optimizer.param_groups for p in g["params"]]
+        grad_norm = th.nn.utils.clip_grad_norm_(params, max_norm)
+        optimizer.step()
+        return float(grad_norm)
+
+    @staticmethod
+    def _update_target(pairs: list[tuple[nn.Module, nn.Module]], interval: float, n_updates: int) -> None:
+        """Hard copy every ``interval`` updates when ``interval > 1``, else Polyak averaging with ``tau = interval``."""
+        if interval > 1:
+            if n_updates % int(interval) == 0:
+                for online, target in pairs:
+                    target.load_state_dict(online.state_dict())
+            return
+        with th.no_grad():
+            for online, target in pairs:
+                for p, tp in zip(online.parameters(), target.parameters()):
+                    tp.mul_(1 - interval).add_(interval * p)
+
+    # ------------------------------------------------------------ evaluation
+    def evaluate(
+        self, env: Any, n_episodes: int = 10, episode_limit: int | None = None, seed: int | None = None
+    ) -> dict[str, Any]:
+        """Evaluation episodes on ``env``: mean and std of the team return, and the win rate if reported.
+
+        ``seed`` reseeds the env first; without it the env's own random stream continues.
+        """
+        adapter = self._adapt(env, episode_limit or self.spaces.episode_limit, training=False)
+        returns: list[float] = []
+        wins: list[bool] = []
+        while len(returns) < n_episodes:
+            episodes = self._collect("evaluate", adapter, seed=seed)
+            seed = None
+            returns.extend(episodes.returns.tolist())
+            wins.extend(info["battle_won"] for info in episodes.infos if "battle_won" in info)
+        returns = returns[:n_episodes]
+        out: dict[str, Any] = {
+            "mean_return": float(np.mean(returns)),
+            "std_return": float(np.std(returns)),
+            "returns": returns,
+        }
+        if wins:
+            out["win_rate"] = float(np.mean(wins[:n_episodes]))
+        return out
+
+    # ---------------------------------------------------------------- I/O
+    def get_parameters(self) -> dict[str, dict[str, th.Tensor]]:
+        """``{module: state_dict}`` of every network with parameters."""
+        return {
+            name: {k: v.detach().clone() for k, v in m.state_dict().items()}
+            for name, m in self._modules().items()
+            if m.state_dict()
+        }
+
+    def set_parameters(self, parameters: Mapping[str, Mapping[str, th.Tensor]], exact_match: bool = True) -> None:
+        current = self.get_parameters()
+        if exact_match and set(parameters) != set(current):
+            raise ValueError(f"parameters for {sorted(parameters)}, the model has {sorted(current)}")
+        modules = self._modules()
+        for name, state in parameters.items():
+            if name not in modules:
+                raise ValueError(f"the model has no module {name!r}; it has {sorted(modules)}")
+            try:
+                modules[name].load_state_dict(state, strict=exact_match)
+            except RuntimeError as err:
+                raise ValueError(f"the {name} parameters do not fit this model: {err}") from None
+
+    def set_logger(self, logger: Logger) -> None:
+        self.logger = logger
+
+    def get_env(self) -> MultiAgentEnvAdapter | None:
+        return self.env
+
+    def set_env(self, env: Any) -> None:
+        adapter = self._adapt(env, self.spaces.episode_limit)
+        self._check_env(adapter, "this model")
+        self.env = adapter
+
+    def get_vec_normalize_env(self) -> None:
+        return None
+
+    def _check_env(self, adapter: MultiAgentEnvAdapter, where: Any) -> None:
+        s = self.spaces
+        got = (tuple(adapter.agents), adapter.obs_dim, adapter.n_actions, adapter.state_dim)
+        if s.agent_actions and tuple(adapter.agent_actions) != s.agent_actions:
+            got = (*got, tuple(adapter.agent_actions))
+        want = (s.agents, s.obs_dim, s.n_actions, s.state_dim)
+        if got != want:
+            raise ModelFileError(where, f"was trained on agents/obs/actions/state {want}, the env has {got}")
+
+    def save(self, path: str | Path) -> Path:
+        """The model (networks, optimisers, hyperparameters, counters); see :meth:`save_checkpoint` to resume."""
+        return self._save(path)
+
+    def _save(self, path: str | Path, extra: dict[str, bytes] | None = None) -> Path:
+        import troupe_baselines
+
+        tensors = {f"{name}.{k}": v for name, state in self.get_parameters().items() for k, v in state.items()}
+        metadata = {
+            "algorithm": self.name,
+            "troupe_baselines_version": troupe_baselines.__version__,
+            "torch_version": th.__version__,
+            "hyperparameters": dataclasses.asdict(self.config),
+            "spaces": dataclasses.asdict(self.spaces),
+            "num_timesteps": self.num_timesteps,
+            "n_updates": self.n_updates,
+            "n_episodes": self.n_episodes,
+            "seed": self.seed,
+            "reward_rms": [float(self.reward_rms.mean), float(self.reward_rms.var), float(self.reward_rms.count)],
+        }
+        optimizers = {name: opt.state_dict() for name, opt in self._optimizers().items()}
+        return save_model(path, metadata, tensors, optimizers, extra)
+
+    @classmethod
+    def load(cls: type[Self], path: str | Path, env: Any = None, device: str = "cpu", **overrides: Any) -> Self:
+        """A saved model; ``env`` (optional for ``predict``) must match the saved spaces."""
+        metadata, tensors, optimizer_state, _ = load_model(path)
+        if metadata.get("algorithm") != cls.name:
+            raise ModelFileError(
+                path, f"holds a {metadata.get('algorithm')!r} model, not {cls.name!r}; load it with that class"
+            )
+        saved = metadata["spaces"]
+        spaces = Spaces(
+            **{**saved, "agents": tuple(saved["agents"]), "agent_actions": tuple(saved.get("agent_actions", ()))}
+        )
+        hyper = {**metadata["hyperparameters"], **overrides}
+        model = cls(None, seed=metadata.get("seed"), device=device, _spaces=spaces, **hyper)
+        if env is not None:
+            adapter = model._adapt(env, spaces.episode_limit, training=False)
+            model._check_env(adapter, path)
+            model.env = adapter
+        grouped: dict[str, dict[str, th.Tensor]] = {}
+        for key, value in tensors.items():
+            name, _, rest = key.partition(".")
+            grouped.setdefault(name, {})[rest] = value
+        try:
+            model.set_parameters(grouped)
+        except ValueError as err:
+            raise ModelFileError(path, str(err)) from None
+        if optimizer_state is not None:
+            optimizers = model._optimizers()
+            if set(optimizer_state) != set(optimizers):
+                raise ModelFileError(path, f"has optimisers {sorted(optimizer_state)}, the model {sorted(optimizers)}")
+            for name, opt in optimizers.items():
+                opt.load_state_dict(optimizer_state[name])
+        model.num_timesteps = metadata.get("num_timesteps", 0)
+        model.n_updates = metadata.get("n_updates", 0)
+        model.n_episodes = metadata.get("n_episodes", 0)
+        mean, var, count = metadata.get("reward_rms", [0.0, 1.0, 1e-4])
+        model.reward_rms.mean, model.reward_rms.var, model.reward_rms.count = np.float64(mean), np.float64(var), count
+        return model
+
+    # ------------------------------------------------------------- resuming
+    def save_checkpoint(self, path: str | Path) -> Path:
+        """A resumable snapshot: the model file plus the family's state (a replay buffer) and every RNG state.
+
+        Taken between collections, so the envs are between episodes; resuming with
+        :meth:`load_checkpoint` continues exactly as the uninterrupted run (on CPU,
+        for envs that expose their generator, as troupe_envs do).
+        """
+        state = {
+            "rng": self.rng.bit_generator.state,
+            "env_rngs": self.env.rng_states() if self.env is not None else None,
+            "torch_rng": th.get_rng_state().tolist(),
+        }
+        extra = {**self._resume_extras(), "resume.json": json.dumps(state).encode()}
+        return self._save(path, extra)
+
+    @classmethod
+    def load_checkpoint(cls: type[Self], path: str | Path, env: Any, device: str = "cpu") -> Self:
+        """A model from :meth:`save_checkpoint`, ready to ``learn(..., reset_num_timesteps=False)``."""
+        model = cls.load(path, env=env, device=device)
+        _, _, _, extras = load_model(path, extra=("resume.json", *cls._resume_files))
+        state = json.loads(extras["resume.json"])
+        model._restore_extras(extras)
+        model.rng.bit_generator.state = state["rng"]
+        if state["env_rngs"] is not None and model.env is not None:
+            model.env.set_rng_states(state["env_rngs"])
+        th.set_rng_state(th.tensor(state["torch_rng"], dtype=th.uint8))
+        return model
+
+    def __repr__(self) -> str:
+        defaults = {**dataclasses.asdict(self.config_class()), **self.defaults}
+        changed = {k: v for k, v in dataclasses.asdict(self.config).items() if v != defaults[k]}
+        return f"{type(self).__name__}(agents={list(self.spaces.agents)}, steps={self.num_timesteps}, {changed})"
+
+
+def buffer_bytes(arrays: dict[str, np.ndarray]) -> bytes:
+    """Arrays as an ``.npz`` blob (no pickle) for a checkpoint."""
+    out = io.BytesIO()
+    np.savez(out, **arrays)
+    return out.getvalue()

@@ -1,0 +1,33 @@
+"""Sampling helpers: categorical actions under masks, and the straight-through Gumbel-softmax estimator."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch as th
+from torch.nn import functional as F
+
+
+def categorical_actions(logits: np.ndarray, avail: np.ndarray, rng: np.random.Generator, sample: bool) -> np.ndarray:
+    """A sample of ``softmax(logits)`` over the available actions (Gumbel-max), or its argmax; ``[..., A] -> [...]``."""
+    logits = np.where(avail, logits, -np.inf)
+    if not sample:
+        return logits.argmax(axis=-1)
+    return (logits + rng.gumbel(size=logits.shape)).argmax(axis=-1)
+
+
+def gumbel_softmax(
+    logits: th.Tensor, temperature: float = 1.0, hard: bool = True, noise: th.Tensor | None = None
+) -> th.Tensor:
+    """``softmax((logits + g) / temperature)`` with Gumbel noise ``g`` (drawn from torch's generator unless given).
+
+    With ``hard`` the forward value is the one-hot argmax and the gradient that of
+    the soft sample (the straight-through estimator MADDPG uses for discrete actions).
+    """
+    if noise is None:
+        uniform = th.rand_like(logits).clamp_(1e-20, 1.0)
+        noise = -th.log(-th.log(uniform))
+    soft = F.softmax((logits + noise) / temperature, dim=-1)
+    if not hard:
+        return soft
+    one_hot = F.one_hot(soft.argmax(dim=-1), logits.shape[-1]).to(soft.dtype)
+    return one_hot - soft.detach() + soft

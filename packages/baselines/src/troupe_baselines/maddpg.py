@@ -1,0 +1,138 @@
+"""MADDPG (Lowe et al. 2017) for discrete actions: centralised critics, Gumbel-softmax actors.
+
+Each agent ``i`` has a critic ``Q_i(s, u_1..u_N)`` on the global state and the
+joint one-hot action (one shared network with the agent id by default, or one
+per agent), trained on its own reward: general-sum tasks work, and with
+``common_reward`` every agent learns the team reward.  The actor of ``i``
+maximises ``Q_i`` with its own action replaced by a straight-through
+Gumbel-softmax sample and the others' actions taken from the buffer, plus
+``actor_reg`` times the squared logits.  Off-policy with whole episodes,
+target networks for actors and critics.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from typing import Any
+
+import numpy as np
+import torch as th
+from torch import nn
+from torch.nn import functional as F
+
+from troupe_baselines.common.distributions import categorical_actions, gumbel_softmax
+from troupe_baselines.common.networks import AgentNetwork, CriticNetwork
+from troupe_baselines.common.off_policy import OffPolicyAlgorithm
+from troupe_baselines.common.on_policy import masked_logits
+
+
+@dataclasses.dataclass
+class MADDPGConfig:
+    """Hyperparameters (EPyMARL's names and values); buffer and batch sizes count episodes."""
+
+    learning_rate: float = 5e-4
+    gamma: float = 0.99
+    buffer_size: int = 50_000
+    batch_size: int = 32
+    target_update_interval: float = 200
+    hidden_dim: int = 128
+    use_rnn: bool = True
+    share_parameters: bool = True
+    add_agent_id: bool = True
+    grad_norm_clip: float = 10.0
+    standardise_rewards: bool = True
+    common_reward: bool = True  # False: each agent's critic learns its own reward (general-sum)
+    actor_reg: float = 0.001
+    gumbel_temperature: float = 1.0
+    n_envs: int = 1
+
+
+class MADDPG(OffPolicyAlgorithm):
+    """MADDPG with EPyMARL's defaults: GRU actors of 128 units, lr 5e-4, buffer 50000 episodes, batch 32."""
+
+    name = "maddpg"
+    config_class = MADDPGConfig
+
+    def _build(self) -> None:
+        c, s = self.config, self.spaces
+        N = self.n_agents
+        self.policy = AgentNetwork(
+            s.obs_dim, s.n_actions, N, c.hidden_dim, c.use_rnn, c.share_parameters, c.add_agent_id
+        )
+        in_dim = s.state_dim + N * s.n_actions + (N if c.share_parameters else 0)
+        self.critic = CriticNetwork(in_dim, 1, N, c.hidden_dim, c.share_parameters)
+        self.target_policy, self.target_critic = copy.deepcopy(self.policy), copy.deepcopy(self.critic)
+        for module in self._modules().values():
+            module.to(self.device)
+        self.actor_optimizer = th.optim.Adam(self.policy.parameters(), lr=c.learning_rate)
+        self.critic_optimizer = th.optim.Adam(self.critic.parameters(), lr=c.learning_rate)
+        self.agent_ids = th.eye(N, device=self.device)
+        self.buffer = self._make_buffer()
+
+    def _modules(self) -> dict[str, nn.Module]:
+        return {
+            "policy": self.policy,
+            "critic": self.critic,
+            "target_policy": self.target_policy,
+            "target_critic": self.target_critic,
+        }
+
+    def _optimizers(self) -> dict[str, th.optim.Optimizer]:
+        return {"actor": self.actor_optimizer, "critic": self.critic_optimizer}
+
+    def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
+        """Exploration samples the policy (the forward pass of the hard Gumbel-softmax); otherwise its argmax."""
+        with th.no_grad():
+            logits, hidden = self.policy(th.as_tensor(obs, device=self.device), hidden)
+        return categorical_actions(logits.cpu().numpy(), avail, self.rng, sample=mode == "explore"), hidden
+
+    def critic_inputs(self, states: th.Tensor, joint: th.Tensor) -> th.Tensor:
+        """``states [B, T, S]`` and per-agent joint actions ``[B, T, N, N*A]`` -> ``[B, T, N, in_dim]``."""
+        state = states.unsqueeze(-2).expand(*states.shape[:-1], self.n_agents, -1)
+        x = th.cat([state, joint], dim=-1)
+        if self.config.share_parameters:
+            x = th.cat([x, self.agent_ids.expand(*x.shape[:-2], -1, -1)], dim=-1)
+        return x
+
+    def _joint(self, onehot: th.Tensor) -> th.Tensor:
+        """The same joint action ``[B, T, N, A]`` for every agent's critic: ``[B, T, N, N*A]``."""
+        return onehot.flatten(-2).unsqueeze(-2).expand(*onehot.shape[:-2], self.n_agents, -1)
+
+    def train(self) -> float:
+        c = self.config
+        batch = self.buffer.sample(c.batch_size, self.rng)
+        dev, N, A = self.device, self.n_agents, self.spaces.n_actions
+        obs = th.as_tensor(batch.obs, device=dev)
+        states = th.as_tensor(batch.state, device=dev)
+        avail = th.as_tensor(batch.avail, device=dev)
+        actions = th.as_tensor(batch.actions, device=dev)
+        rewards = self._reward(batch.reward, batch.filled)  # [B, T, N]
+        terminated = th.as_tensor(batch.terminated, dtype=th.float32, device=dev).unsqueeze(-1)
+        mask = th.as_tensor(batch.filled, dtype=th.float32, device=dev).unsqueeze(-1).expand(-1, -1, N)
+        onehot = F.one_hot(actions, A).float()
+
+        with th.no_grad():
+            next_logits = masked_logits(self.target_policy.forward_sequence(obs), avail)[:, 1:]
+            next_actions = F.one_hot(next_logits.argmax(dim=-1), A).float()
+            next_q = self.target_critic(self.critic_inputs(states[:, 1:], self._joint(next_actions))).squeeze(-1)
+            targets = rewards + c.gamma * (1 - terminated) * next_q
+        q = self.critic(self.critic_inputs(states[:, :-1], self._joint(onehot))).squeeze(-1)
+        critic_loss = (((q - targets) * mask) ** 2).sum() / mask.sum()
+        self._clip_and_step(self.critic_optimizer, critic_loss, c.grad_norm_clip)
+
+        raw = self.policy.forward_sequence(obs)[:, :-1]
+        own = gumbel_softmax(masked_logits(raw, avail[:, :-1]), c.gumbel_temperature, hard=True)
+        eye = th.eye(N, device=dev).view(N, N, 1)  # row i: agent i's own action comes from its policy
+        joint = (eye * own.unsqueeze(-3) + (1 - eye) * onehot.unsqueeze(-3)).flatten(-2)
+        q_pi = self.critic(self.critic_inputs(states[:, :-1], joint)).squeeze(-1)
+        available = avail[:, :-1].float()
+        reg = ((raw**2) * available).sum() / available.sum()
+        actor_loss = -(q_pi * mask).sum() / mask.sum() + c.actor_reg * reg
+        self._clip_and_step(self.actor_optimizer, actor_loss, c.grad_norm_clip)
+
+        self.n_updates += 1
+        pairs = [(self.policy, self.target_policy), (self.critic, self.target_critic)]
+        self._update_target(pairs, c.target_update_interval, self.n_updates)
+        self.logger.record("train/critic_loss", float(critic_loss.detach()))
+        return float(actor_loss.detach())

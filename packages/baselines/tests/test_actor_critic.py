@@ -1,0 +1,199 @@
+"""IA2C, Central-V, IPPO, MAPPO, COMA and MADDPG: targets, estimators, I/O, determinism, resume, masks."""
+
+import zipfile
+
+import numpy as np
+import pytest
+import torch as th
+from test_core import ToyEnv, small_lbf
+
+import troupe_envs
+from troupe_baselines import COMA, IA2C, IPPO, MADDPG, MAPPO, CentralV, ModelFileError
+from troupe_baselines.coma import counterfactual_baseline
+from troupe_baselines.common.callbacks import CheckpointCallback
+from troupe_baselines.common.distributions import gumbel_softmax
+from troupe_baselines.common.returns import lambda_returns, nstep_returns
+
+ACTOR_CRITICS = [IA2C, CentralV, IPPO, MAPPO, COMA]
+ALL = [*ACTOR_CRITICS, MADDPG]
+
+
+def small(cls, env_fn=small_lbf, seed=0, **kw):
+    """A small configuration of ``cls`` on two envs (on-policy) or a small buffer (MADDPG)."""
+    if cls is MADDPG:
+        kw = {"batch_size": 4, "buffer_size": 50, **kw}
+        return cls(env_fn(), seed=seed, **kw)
+    return cls([env_fn, env_fn], seed=seed, n_envs=2, **kw)
+
+
+# ------------------------------------------------------------- critic targets
+def _episode():
+    # two episodes of one agent: the first terminated after 3 steps, the second cut off after 4
+    rewards = th.tensor([[1.0, 2.0, 3.0, 0.0], [1.0, 1.0, 1.0, 1.0]]).unsqueeze(-1)
+    values = th.tensor([[10.0, 20.0, 30.0, 40.0, 50.0], [1.0, 2.0, 3.0, 4.0, 5.0]]).unsqueeze(-1)
+    terminated = th.tensor([[False, False, True, False], [False, False, False, False]])
+    lengths = th.tensor([3, 4])
+    return rewards, values, terminated, lengths
+
+
+def test_nstep_returns_by_hand():
+    rewards, values, terminated, lengths = _episode()
+    g = 0.5
+    got = nstep_returns(rewards, values, terminated, lengths, g, 2)[..., 0]
+    # terminated episode: no value after the end; cut-off episode: bootstrap from V(s_4) = 5
+    expected = [
+        [1 + g * 2 + g**2 * 30, 2 + g * 3, 3, 0],
+        [1 + g * 1 + g**2 * 3, 1 + g * 1 + g**2 * 4, 1 + g * 1 + g**2 * 5, 1 + g * 5],
+    ]
+    np.testing.assert_allclose(got[0, :3], expected[0][:3])
+    np.testing.assert_allclose(got[1], expected[1])
+
+
+def test_lambda_returns_by_hand():
+    rewards, values, terminated, lengths = _episode()
+    g, lam = 0.5, 0.8
+    got = lambda_returns(rewards, values, terminated, lengths, g, lam)[..., 0]
+    g2 = 3.0  # terminated: G_2 = r_2
+    g1 = 2 + g * ((1 - lam) * 30 + lam * g2)
+    g0 = 1 + g * ((1 - lam) * 20 + lam * g1)
+    np.testing.assert_allclose(got[0, :3], [g0, g1, g2], rtol=1e-6)
+    h3 = 1 + g * 5  # cut off: G_3 = r_3 + gamma V(s_4)
+    h2 = 1 + g * ((1 - lam) * 4 + lam * h3)
+    h1 = 1 + g * ((1 - lam) * 3 + lam * h2)
+    h0 = 1 + g * ((1 - lam) * 2 + lam * h1)
+    np.testing.assert_allclose(got[1], [h0, h1, h2, h3], rtol=1e-6)
+    # lambda = 0 is the 1-step target (compared where the episodes run)
+    one_step = nstep_returns(rewards, values, terminated, lengths, g, 1)
+    zero = lambda_returns(rewards, values, terminated, lengths, g, 0.0)
+    filled = th.arange(4) < lengths.unsqueeze(1)
+    np.testing.assert_allclose(zero[filled], one_step[filled])
+
+
+# --------------------------------------------------------------- estimators
+def test_coma_counterfactual_baseline_by_hand():
+    pi = th.tensor([[0.2, 0.5, 0.3]])
+    q = th.tensor([[1.0, -2.0, 4.0]])
+    assert counterfactual_baseline(pi, q).item() == pytest.approx(0.2 * 1 - 0.5 * 2 + 0.3 * 4)
+    # the advantage of the taken action 2: Q(s, u) minus the baseline
+    assert (q[0, 2] - counterfactual_baseline(pi, q)[0]).item() == pytest.approx(4 - 0.4)
+
+
+def test_coma_critic_sees_the_other_agents_actions_only():
+    model = small(COMA)
+    obs = th.zeros(1, 1, 2, model.spaces.obs_dim)
+    states = th.zeros(1, 1, model.spaces.state_dim)
+    actions = th.tensor([[[1, 4]]])
+    x = model.coma_inputs(obs, states, actions)[0, 0]  # [agent, features]
+    A, S, D = model.spaces.n_actions, model.spaces.state_dim, model.spaces.obs_dim
+    joint = x[:, S + D : S + D + 2 * A]
+    np.testing.assert_array_equal(joint[0], np.eye(A)[[0, 4]].reshape(-1) * np.repeat([0, 1], A))  # agent 0 sees u_1
+    np.testing.assert_array_equal(joint[1], np.eye(A)[[1, 0]].reshape(-1) * np.repeat([1, 0], A))  # agent 1 sees u_0
+
+
+def test_gumbel_softmax_by_hand():
+    logits = th.tensor([1.0, 2.0, 0.0], requires_grad=True)
+    noise = th.tensor([0.5, -0.2, 0.1])
+    soft = gumbel_softmax(logits, temperature=0.5, hard=False, noise=noise)
+    z = np.exp(np.array([1.5, 1.8, 0.1]) / 0.5)
+    np.testing.assert_allclose(soft.detach().numpy(), z / z.sum(), rtol=1e-6)
+    hard = gumbel_softmax(logits, temperature=0.5, hard=True, noise=noise)
+    np.testing.assert_array_equal(hard.detach().numpy(), [0.0, 1.0, 0.0])
+    # straight-through: the gradient of the hard sample is the soft sample's
+    (hard * th.tensor([1.0, 2.0, 3.0])).sum().backward()
+    grad_hard = logits.grad.clone()
+    logits.grad = None
+    (gumbel_softmax(logits, 0.5, hard=False, noise=noise) * th.tensor([1.0, 2.0, 3.0])).sum().backward()
+    np.testing.assert_allclose(grad_hard.numpy(), logits.grad.numpy(), rtol=1e-6)
+
+
+# ------------------------------------------------------------ common reward
+def test_shared_reward_algorithms_say_so():
+    with pytest.raises(ValueError, match="team reward only"):
+        COMA([small_lbf] * 2, n_envs=2, common_reward=False)
+    # the others train each agent on its own reward, e.g. the adversary task's opposite rewards
+    model = IA2C([lambda: troupe_envs.make("mpe/adversary-v0")] * 2, n_envs=2, common_reward=False, seed=0)
+    model.learn(200)
+    model = MADDPG(troupe_envs.make("mpe/adversary-v0"), common_reward=False, seed=0, batch_size=4)
+    model.learn(300)
+    assert model.n_updates > 0
+
+
+def test_on_policy_needs_factories_for_several_envs():
+    with pytest.raises(ValueError, match="pass a factory"):
+        IA2C(small_lbf())
+    assert IA2C(small_lbf, seed=0).env.n_envs == 10  # EPyMARL's 10 parallel envs by default
+
+
+# ------------------------------------------------------ masks and third parties
+@pytest.mark.parametrize("cls", ALL)
+def test_masked_actions_are_never_taken(cls):
+    model = small(cls, ToyEnv)
+    model.learn(400)  # ToyEnv asserts that no masked action is taken
+    for _ in range(20):
+        actions, _ = model.predict(
+            {"a": {"observation": np.zeros(3), "action_mask": np.array([0, 0, 1, 0])}, "b": np.zeros(2)},
+            deterministic=False,
+        )
+        assert actions["a"] == 2 and actions["b"] in (0, 1)
+
+
+# ----------------------------------------------------------- save and load
+@pytest.mark.parametrize("cls", ALL)
+def test_save_load_round_trip(cls, tmp_path):
+    model = small(cls)
+    model.learn(600)
+    path = model.save(tmp_path / cls.name)
+    with zipfile.ZipFile(path) as archive:
+        assert sorted(archive.namelist()) == ["metadata.json", "optimizer.pt", "parameters.safetensors"]
+    loaded = cls.load(path, env=small_lbf())
+    for name, state in model.get_parameters().items():
+        for k, v in state.items():
+            assert th.equal(v, loaded.get_parameters()[name][k]), (name, k)
+    assert loaded.config == model.config and loaded.n_updates == model.n_updates > 0
+    for a, b in zip(model._optimizers().values(), loaded._optimizers().values()):
+        assert a.state_dict()["state"].keys() == b.state_dict()["state"].keys()
+    env = small_lbf()
+    obs, infos = env.reset(seed=3)
+    masks = {a: i["action_mask"] for a, i in infos.items()}
+    assert model.predict(obs, action_masks=masks)[0] == cls.load(path).predict(obs, action_masks=masks)[0]
+    with pytest.raises(ModelFileError, match=f"holds a '{cls.name}' model"):
+        (IA2C if cls is not IA2C else COMA).load(path)
+
+
+# ------------------------------------------------------------ determinism
+@pytest.mark.parametrize("cls", ALL)
+def test_same_seed_same_training(cls):
+    def run(seed):
+        model = small(cls, seed=seed)
+        model.learn(600)
+        return list(model.ep_returns), model.get_parameters()["policy"]
+
+    a_returns, a_params = run(4)
+    b_returns, b_params = run(4)
+    _, c_params = run(5)
+    for k in a_params:
+        assert th.equal(a_params[k], b_params[k])
+    assert a_returns == b_returns
+    assert any(not th.equal(a_params[k], c_params[k]) for k in a_params)
+
+
+# ---------------------------------------------------------------- resuming
+@pytest.mark.parametrize("cls", ALL)
+def test_resumed_training_continues_exactly(cls, tmp_path):
+    straight = small(cls, seed=3)
+    straight.learn(1200)
+    first = small(cls, seed=3)
+    first.learn(600, callback=CheckpointCallback(10**9, tmp_path))
+    envs = small_lbf() if cls is MADDPG else [small_lbf, small_lbf]
+    resumed = cls.load_checkpoint(tmp_path / "last.zip", env=envs)
+    resumed.learn(1200 - resumed.num_timesteps, reset_num_timesteps=False)
+    assert resumed.num_timesteps == straight.num_timesteps
+    for name, state in straight.get_parameters().items():
+        for k, v in state.items():
+            assert th.equal(v, resumed.get_parameters()[name][k]), (name, k)
+
+
+# ----------------------------------------------------------------- repr
+def test_repr_names_the_changed_hyperparameters():
+    text = repr(small(MAPPO))
+    assert text.startswith("MAPPO(agents=['agent_0', 'agent_1']") and "'n_envs': 2" in text
