@@ -115,3 +115,21 @@ def test_env_given_as_module_callable(tmp_path):
     assert info["env"] == "troupe_envs.lbf_v0:parallel_env"
     with pytest.raises(SystemExit, match="cannot load env"):
         train_main(["--algo", "vdn", "--env", "no_such_module:make", "--out", str(tmp_path)])
+
+
+@pytest.mark.parametrize("algo", ["mappo", "maddpg"])
+def test_actor_critics_train_resume_and_evaluate(algo, tmp_path, capsys):
+    extra = ["--set", "n_envs=2"] if algo == "mappo" else ["--set", "batch_size=4"]
+    args = ["--algo", algo, "--env", "lbf/8x8-2p-3f-v0", "--no-progress", "--eval-episodes", "3", *extra]
+    assert train_main([*args, "--timesteps", "800", "--eval-freq", "400", "--out", str(tmp_path)]) == 0
+    run = tmp_path / f"{algo}-lbf_8x8-2p-3f-v0-seed0"
+    info = json.loads((run / "run.json").read_text())
+    assert info["algorithm"] == algo
+    info["timesteps"] = 1500
+    (run / "run.json").write_text(json.dumps(info))
+    assert train_main(["--resume", str(run), "--no-progress"]) == 0
+    with np.load(run / "evaluations.npz") as data:
+        assert data["timesteps"][-1] >= 1500
+    capsys.readouterr()
+    assert eval_main([str(run), "--episodes", "3", "--checkpoint", "final"]) == 0
+    assert f"{algo} (" in capsys.readouterr().out

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import troupe_envs
-from troupe_baselines import IQL, QMIX, VDN
+from troupe_baselines import COMA, IA2C, IPPO, IQL, MADDPG, MAPPO, QMIX, VDN, CentralV
 
 
 def small_lbf():
@@ -31,4 +31,18 @@ def test_learns_clearly_better_than_random(cls, steps, seed):
     model = cls(small_lbf(), seed=seed, epsilon_anneal_time=steps // 2)
     model.learn(steps)
     trained = model.evaluate(small_lbf(), n_episodes=100, seed=12345)["mean_return"]  # seeded: repeatable
+    assert trained > baseline + 0.15, (trained, baseline)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "cls, steps",
+    [(IA2C, 30_000), (CentralV, 30_000), (IPPO, 20_000), (MAPPO, 20_000), (COMA, 40_000), (MADDPG, 15_000)],
+)
+def test_actor_critics_learn_clearly_better_than_random(cls, steps):
+    baseline = random_return()
+    env = small_lbf() if cls is MADDPG else small_lbf  # the on-policy ones step 10 envs made by the factory
+    model = cls(env, seed=0)
+    model.learn(steps)
+    trained = model.evaluate(small_lbf(), n_episodes=100, seed=12345)["mean_return"]
     assert trained > baseline + 0.15, (trained, baseline)

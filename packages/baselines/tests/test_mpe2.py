@@ -30,3 +30,22 @@ def test_qmix_on_mpe2_speaker_listener_pads_spaces():
         obs, _ = env.reset(seed=seed)
         actions, _ = model.predict(obs, deterministic=False)
         assert actions["speaker_0"] in range(3) and actions["listener_0"] in range(5)
+
+
+def test_actor_critics_on_mpe2_adversary_with_their_own_rewards(tmp_path):
+    from mpe2 import simple_adversary_v3
+
+    from troupe_baselines import IA2C, MADDPG
+
+    def make():
+        return simple_adversary_v3.parallel_env(max_cycles=25)
+
+    model = IA2C([make, make], n_envs=2, common_reward=False, seed=0)
+    assert (model.env.obs_dim, model.env.n_actions) == (10, 5)  # the adversary's 8 values padded to 10
+    model.learn(500)
+    loaded = IA2C.load(model.save(tmp_path / "ia2c.zip"), env=make())
+    assert loaded.n_updates == model.n_updates > 0
+    maddpg = MADDPG(make(), common_reward=False, seed=0, batch_size=4)
+    maddpg.learn(300)
+    result = maddpg.evaluate(make(), n_episodes=2)
+    assert np.isfinite(result["mean_return"]) and maddpg.n_updates > 0

@@ -229,13 +229,15 @@ def eval_main(argv: list[str] | None = None) -> int:
 
 
 def render_episode(model, env, seed: int) -> list[np.ndarray]:
-    """Frames of one greedy episode."""
+    """Frames of one episode, acting as the evaluations do."""
     obs, infos = env.reset(seed=seed)
     frames = [env.render()]
     hidden = None
     while env.agents:
         masks = {a: i["action_mask"] for a, i in infos.items() if isinstance(i, dict) and "action_mask" in i}
-        actions, hidden = model.predict(obs, state=hidden, action_masks=masks)
+        actions, hidden = model.predict(
+            obs, state=hidden, action_masks=masks, deterministic=model.evaluation_deterministic
+        )
         obs, _, _, _, infos = env.step({a: actions[a] for a in env.agents})
         frames.append(env.render())
     return frames

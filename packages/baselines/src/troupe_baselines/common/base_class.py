@@ -220,6 +220,11 @@ class MultiAgentAlgorithm:
         recurrent = isinstance(hidden, th.Tensor) and getattr(self.config, "use_rnn", False)
         return out, (hidden.cpu().numpy()[0] if recurrent else None)
 
+    @property
+    def evaluation_deterministic(self) -> bool:
+        """Whether evaluations act greedily (what ``predict(deterministic=...)`` should get to match them)."""
+        return True
+
     # ------------------------------------------------------------ collecting
     def _collect(
         self, mode: str = "explore", env: MultiAgentEnvAdapter | None = None, seed: int | None = None

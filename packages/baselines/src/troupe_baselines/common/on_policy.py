@@ -50,7 +50,7 @@ class OnPolicyConfig:
     common_reward: bool = True  # False: each agent learns from its own reward
     epochs: int = 1
     eps_clip: float | None = None  # PPO's ratio clip; None: plain policy gradient
-    evaluation_greedy: bool = True  # evaluations take the most likely action (False: sample)
+    evaluation_greedy: bool = False  # evaluations sample the policy, as EPyMARL's (True: its most likely action)
 
 
 def masked_logits(logits: th.Tensor, avail: th.Tensor) -> th.Tensor:
@@ -106,6 +106,10 @@ class OnPolicyAlgorithm(MultiAgentAlgorithm):
         return categorical_actions(logits.cpu().numpy(), avail, self.rng, sample=not greedy), hidden
 
     # -------------------------------------------------------------- learning
+    @property
+    def evaluation_deterministic(self) -> bool:
+        return self.config.evaluation_greedy
+
     def _learn_step(self) -> Episodes:
         episodes = self._collect("explore")
         self.logger.record("train/loss", self.train(episodes))

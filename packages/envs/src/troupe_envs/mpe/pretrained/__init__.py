@@ -1,0 +1,77 @@
+"""Pretrained MPE opponents: small feed-forward actors stored as numpy arrays, run with numpy.
+
+``adversary.npz`` drives the adversary of ``mpe/adversary-pt-v0`` and
+``predator_prey.npz`` the prey of ``mpe/predator-prey-pt-v0``.  Each file
+holds the layers ``w0, b0, w1, b1, ...`` of a ReLU MLP from the agent's own
+observation to action logits, and ``info`` (JSON: how it was trained and how
+it scores).  ``tools/train_mpe_opponents.py`` remakes them; nothing is pickled.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+HERE = Path(__file__).parent
+
+
+class PretrainedPolicy:
+    """``policy(observation) -> action``: the greedy action of a stored MLP actor."""
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        path = Path(path)
+        if not path.exists():
+            raise FileNotFoundError(f"no pretrained policy at {path}; remake it with tools/train_mpe_opponents.py")
+        with np.load(path, allow_pickle=False) as data:
+            n = sum(1 for k in data.files if k.startswith("w"))
+            self.layers = [(data[f"w{i}"].astype(np.float64), data[f"b{i}"].astype(np.float64)) for i in range(n)]
+            self.info: dict[str, Any] = json.loads(str(data["info"]))
+        self.path = path
+        self.obs_dim = self.layers[0][0].shape[1]
+        self.n_actions = self.layers[-1][0].shape[0]
+
+    def logits(self, observation: np.ndarray) -> np.ndarray:
+        x = np.asarray(observation, dtype=np.float64).reshape(-1)
+        if x.size != self.obs_dim:
+            raise ValueError(f"{self.path.name} takes observations of {self.obs_dim} values, got {x.size}")
+        for i, (w, b) in enumerate(self.layers):
+            x = w @ x + b
+            if i < len(self.layers) - 1:
+                x = np.maximum(x, 0.0)
+        return x
+
+    def __call__(self, observation: np.ndarray) -> int:
+        return int(np.argmax(self.logits(observation)))
+
+    def one_hot(self, observation: np.ndarray) -> np.ndarray:
+        """The greedy action as a continuous MPE action (one-hot over no-op, left, right, down, up)."""
+        out = np.zeros(self.n_actions, np.float32)
+        out[self(observation)] = 1.0
+        return out
+
+    def __repr__(self) -> str:
+        sizes = [self.obs_dim] + [w.shape[0] for w, _ in self.layers]
+        return f"PretrainedPolicy({self.info.get('agent')!r} of {self.info.get('task')!r}, layers {sizes})"
+
+
+def load(name: str) -> PretrainedPolicy:
+    """A shipped opponent: ``"adversary"`` or ``"predator_prey"``."""
+    return PretrainedPolicy(HERE / f"{name}.npz")
+
+
+def write_policy(path: str | os.PathLike[str], layers: Sequence[tuple[np.ndarray, np.ndarray]], info: dict) -> Path:
+    """Write ``[(weight [out, in], bias [out]), ...]`` and ``info`` atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays: dict[str, np.ndarray] = {"info": np.array(json.dumps(info))}
+    for i, (w, b) in enumerate(layers):
+        arrays[f"w{i}"], arrays[f"b{i}"] = np.asarray(w, np.float32), np.asarray(b, np.float32)
+    tmp = path.with_name(f".{path.stem}.tmp.npz")
+    np.savez_compressed(tmp, **arrays)
+    os.replace(tmp, path)
+    return path
