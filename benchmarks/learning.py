@@ -3,9 +3,10 @@
     python benchmarks/learning.py --algo qmix --task lbf/8x8-2p-3f-v0 --steps 2000000 --seeds 0 1 2
     python benchmarks/learning.py --algo vdn --steps 200000 --set learning_rate=0.001
 
-Evaluates greedily every ``--eval-freq`` steps over ``--eval-episodes``
-episodes and prints one row per seed and the mean +- std of the maximum
-return (the paper's metric) beside the paper's value where it has one.
+Evaluates every ``--eval-freq`` steps over ``--eval-episodes`` episodes (as
+each algorithm evaluates: value-based greedily, actor-critics by sampling
+their policy) and prints one row per seed and the mean +- std of the maximum
+return (the paper's metric) beside the paper's Table 3 value where it has one.
 """
 
 from __future__ import annotations
@@ -21,27 +22,53 @@ import troupe_envs
 from troupe_baselines import ALGORITHMS
 from troupe_baselines.common.callbacks import EvalCallback
 
-# Table 3 of Papoudakis et al. (maximum returns), for the tasks and algorithms of the value-based issue
+# Table 3 of Papoudakis et al.: maximum returns (mean, std over ten seeds) for the tasks our issues target
 PAPER = {
-    ("lbf/8x8-2p-3f-v0", "iql"): 0.97,
-    ("lbf/8x8-2p-3f-v0", "vdn"): 0.97,
-    ("lbf/8x8-2p-3f-v0", "qmix"): 0.99,
-    ("lbf/8x8-2p-2f-coop-v0", "iql"): 0.99,
-    ("lbf/8x8-2p-2f-coop-v0", "vdn"): 0.98,
+    ("lbf/8x8-2p-3f-v0", "iql"): (0.97, 0.02),
+    ("lbf/8x8-2p-3f-v0", "ia2c"): (0.93, 0.03),
+    ("lbf/8x8-2p-3f-v0", "maddpg"): (0.47, 0.08),
+    ("lbf/8x8-2p-3f-v0", "coma"): (0.18, 0.04),
+    ("lbf/8x8-2p-3f-v0", "central_v"): (0.93, 0.01),
+    ("lbf/8x8-2p-3f-v0", "vdn"): (0.97, 0.01),
+    ("lbf/8x8-2p-3f-v0", "qmix"): (0.99, 0.01),
+    ("lbf/8x8-2p-2f-coop-v0", "iql"): (0.99, 0.01),
+    ("lbf/8x8-2p-2f-coop-v0", "ia2c"): (0.89, 0.03),
+    ("lbf/8x8-2p-2f-coop-v0", "central_v"): (0.89, 0.02),
+    ("lbf/8x8-2p-2f-coop-v0", "vdn"): (0.98, 0.02),
+    ("lbf/8x8-2p-2f-coop-v0", "qmix"): (0.82, 0.28),
+    ("mpe/spread-v0", "iql"): (-642.47, 15.81),
+    ("mpe/spread-v0", "ia2c"): (-397.0, 6.95),
+    ("mpe/spread-v0", "maddpg"): (-383.56, 8.15),
+    ("mpe/spread-v0", "coma"): (-549.32, 6.50),
+    ("mpe/spread-v0", "central_v"): (-396.32, 2.18),
+    ("mpe/spread-v0", "vdn"): (-640.06, 8.86),
+    ("mpe/spread-v0", "qmix"): (-476.67, 23.80),
+    ("mpe/speaker-listener-v0", "ia2c"): (-33.19, 14.22),
+    ("mpe/speaker-listener-v0", "maddpg"): (-28.04, 3.36),
+    ("mpe/adversary-pt-v0", "ia2c"): (21.85, 0.76),
+    ("mpe/adversary-pt-v0", "maddpg"): (23.02, 2.69),
+    ("mpe/predator-prey-pt-v0", "ia2c"): (95.06, 12.41),
+    ("mpe/predator-prey-pt-v0", "maddpg"): (42.57, 26.46),
+    ("rware/tiny-2ag-v0", "ia2c"): (17.88, 3.71),
+    ("rware/tiny-4ag-v0", "ia2c"): (38.87, 10.09),
+    ("rware/tiny-4ag-v0", "iql"): (13.15, 7.44),
 }
+ON_POLICY = {"ia2c", "central_v", "coma", "ippo", "mappo"}
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--algo", choices=sorted(ALGORITHMS), default="qmix")
     parser.add_argument("--task", default="lbf/8x8-2p-3f-v0")
-    parser.add_argument("--steps", type=int, default=2_000_000)
+    parser.add_argument("--steps", type=int, default=None, help="default: the paper's 2M (off-policy), 20M (on-policy)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--eval-freq", type=int, default=50_000)
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a hyperparameter")
     parser.add_argument("--log-dir", default=None, help="keep each seed's evaluations.npz under this folder")
     args = parser.parse_args(argv)
+    if args.steps is None:
+        args.steps = 20_000_000 if args.algo in ON_POLICY else 2_000_000
     torch.set_num_threads(1)
     hyper = {
         k: json.loads(v) if v[:1].isdigit() or v in ("true", "false") else v
@@ -51,7 +78,7 @@ def main(argv: list[str] | None = None) -> None:
     print("| seed | final return | max return (step) | wall s |\n|---|---|---|---|")
     maxima = []
     for seed in args.seeds:
-        model = ALGORITHMS[args.algo](troupe_envs.make(args.task), seed=seed, **hyper)
+        model = ALGORITHMS[args.algo](lambda: troupe_envs.make(args.task), seed=seed, **hyper)  # n_envs copies
         log_path = None if args.log_dir is None else f"{args.log_dir}/{args.algo}-seed{seed}"
         evaluation = EvalCallback(
             troupe_envs.make(args.task), args.eval_freq, args.eval_episodes, log_path=log_path, verbose=1
@@ -65,9 +92,8 @@ def main(argv: list[str] | None = None) -> None:
         wall = time.perf_counter() - start
         print(f"| {seed} | {means[-1]:.3f} | {means[k]:.3f} ({evaluation.timesteps[k]}) | {wall:.0f} |", flush=True)
     paper = PAPER.get((args.task, args.algo))
-    print(
-        f"\nmaximum return over seeds: {np.mean(maxima):.3f} +- {np.std(maxima):.3f}; paper: {paper if paper else '-'}"
-    )
+    reference = f"{paper[0]} +- {paper[1]}" if paper else "-"
+    print(f"\nmaximum return over seeds: {np.mean(maxima):.3f} +- {np.std(maxima):.3f}; paper (Table 3): {reference}")
 
 
 if __name__ == "__main__":

@@ -1,12 +1,13 @@
 """Environment steps per second during training, beside EPyMARL's on the same task and machine.
 
-Runs each algorithm with EPyMARL's shipped hyperparameters on LBF
+Runs each algorithm with EPyMARL's shipped hyperparameters (our defaults,
+except QMIX's agents, MLP there) on LBF
 8x8-2p-3f with one torch thread, learning included, and prints steps/s, the
 ratio to EPyMARL's figure measured on this kind of machine
 (``shared/reference/algorithms.md``) and the replay buffer's memory per
 episode relative to a float32 buffer.
 
-    python benchmarks/training_speed.py [--steps 30000] [--algos iql vdn qmix]
+    python benchmarks/training_speed.py [--steps 30000] [--algos iql vdn qmix ia2c ...]
 """
 
 from __future__ import annotations
@@ -19,7 +20,18 @@ import torch
 import troupe_envs
 from troupe_baselines import ALGORITHMS
 
-EPYMARL_STEPS_PER_SECOND = {"iql": 411, "vdn": 528, "qmix": 706}  # LBF 8x8-2p-3f, 2 cores, 1 torch thread
+# LBF 8x8-2p-3f, 2 cores, 1 torch thread (shared/reference/algorithms.md section 2.1)
+EPYMARL_STEPS_PER_SECOND = {
+    "iql": 411,
+    "vdn": 528,
+    "qmix": 706,
+    "ia2c": 1482,
+    "central_v": 1320,
+    "coma": 2097,
+    "maddpg": 334,
+    "ippo": 897,
+    "mappo": 874,
+}
 # EPyMARL's shipped configs, so that both sides run the same networks (our QMIX defaults to GRU agents)
 EPYMARL_CONFIG = {"iql": {}, "vdn": {}, "qmix": {"use_rnn": False, "hidden_dim": 64}}
 
@@ -34,19 +46,17 @@ def main(argv: list[str] | None = None) -> None:
     print("| algorithm | steps | ours steps/s | EPyMARL steps/s | ours/EPyMARL | buffer bytes/episode (vs float32) |")
     print("|---|---|---|---|---|---|")
     for name in args.algos:
-        model = ALGORITHMS[name](troupe_envs.make(args.task), seed=0, **EPYMARL_CONFIG.get(name, {}))
+        model = ALGORITHMS[name](lambda: troupe_envs.make(args.task), seed=0, **EPYMARL_CONFIG.get(name, {}))
         start = time.perf_counter()
         model.learn(args.steps)
         sps = model.num_timesteps / (time.perf_counter() - start)
         ref = EPYMARL_STEPS_PER_SECOND.get(name)
         ratio = f"{sps / ref:.1f}x" if ref and args.task == "lbf/8x8-2p-3f-v0" else "-"
-        buf = model.buffer
-        share = buf.bytes_per_episode() / buf.float32_bytes_per_episode()
-        print(
-            f"| {name} | {model.num_timesteps} | {sps:,.0f} | {ref or '-'} | {ratio} "
-            f"| {buf.bytes_per_episode():,.0f} ({share:.0%}) |",
-            flush=True,
-        )
+        memory = "- (on-policy)"
+        buf = getattr(model, "buffer", None)
+        if buf is not None:
+            memory = f"{buf.bytes_per_episode():,.0f} ({buf.bytes_per_episode() / buf.float32_bytes_per_episode():.0%})"
+        print(f"| {name} | {model.num_timesteps} | {sps:,.0f} | {ref or '-'} | {ratio} | {memory} |", flush=True)
 
 
 if __name__ == "__main__":
