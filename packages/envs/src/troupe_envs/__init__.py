@@ -12,17 +12,20 @@ from troupe_envs import (
     mpe_speaker_listener_v0,
     mpe_spread_v0,
     rware_v0,
+    smaclite_v0,
 )
 from troupe_envs.lbf.tasks import register_lbf_tasks
 from troupe_envs.mpe.tasks import register_mpe_tasks
 from troupe_envs.registry import TaskSpec, UnknownTaskError, make, make_aec, register, spec, tasks
 from troupe_envs.rware.tasks import register_rware_tasks
+from troupe_envs.smaclite.tasks import register_smaclite_tasks
 
 __version__ = "0.1.0"
 
 register_lbf_tasks()
 register_mpe_tasks()
 register_rware_tasks()
+register_smaclite_tasks()
 
 __all__ = [
     "TaskSpec",
@@ -37,6 +40,7 @@ __all__ = [
     "mpe_spread_v0",
     "register",
     "rware_v0",
+    "smaclite_v0",
     "spec",
     "tasks",
 ]

@@ -1,0 +1,317 @@
+"""The battle simulation: unit discs that move, collide, shoot, heal and die, 16 game ticks per second.
+
+Every unit keeps a command: ``IDLE`` (stands, and fires at an opponent that is
+already within its weapon range), ``MOVE`` (walks to a point), ``ATTACK``
+(walks into range of one target and fires whenever its weapon is ready),
+``ATTACK_MOVE`` (the enemy AI: walks to a point and attacks the nearest
+opponent it sees on the way) or ``HEAL`` (medivacs).  A tick of ``1/16`` s
+picks targets, fires the weapons that are ready (in a random order drawn from
+the env's generator, so simultaneous kills resolve fairly), heals, moves the
+units and pushes overlapping ground units apart; an env step is 8 ticks.
+
+Damage follows StarCraft II: a hit does ``damage + bonus`` (bonus against the
+target's attribute), shields absorb it first, what reaches hit points is
+reduced by armour (to at least 0.5); shields regenerate after 10 s without
+damage.  Colossi hit every opponent on a line through the target; banelings
+burst on contact and die.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from troupe_envs.smaclite.maps import MapSpec
+from troupe_envs.smaclite.units import (
+    MEDIVAC_ENERGY_REGEN,
+    MEDIVAC_HEAL_COST,
+    MEDIVAC_HEAL_RATE,
+    SHIELD_REGEN_DELAY,
+    SHIELD_REGEN_RATE,
+    UNIT_TYPES,
+)
+
+IDLE, MOVE, ATTACK, ATTACK_MOVE, HEAL = range(5)
+TICKS_PER_STEP = 8
+DT = 1.0 / 16.0
+MOVE_AMOUNT = 2.0
+SIGHT_RANGE = 9.0
+SHOOT_RANGE = 6.0  # SMAC's range for the attack actions (centre to centre)
+DIRECTIONS = np.array([[0.0, 1.0], [0.0, -1.0], [1.0, 0.0], [-1.0, 0.0]])  # north, south, east, west
+
+
+class Battle:
+    """The units of one map: ``[unit]`` arrays, allies first (they are the agents), then enemies."""
+
+    def __init__(self, spec: MapSpec) -> None:
+        self.spec = spec
+        types = [UNIT_TYPES[u] for u in (*spec.allies, *spec.enemies)]
+        self.types = types
+        self.n_agents, self.n_enemies = spec.n_agents, spec.n_enemies
+        U = len(types)
+        self.n_units = U
+        self.team = np.array([0] * self.n_agents + [1] * self.n_enemies)
+        col = lambda name: np.array([getattr(t, name) for t in types], np.float64)  # noqa: E731
+        self.hp_max, self.shield_max, self.armor = col("hp"), col("shield"), col("armor")
+        self.damage, self.bonus, self.attacks = col("damage"), col("bonus"), col("attacks")
+        self.cooldown_max, self.weapon_range = col("cooldown"), col("range")
+        self.speed, self.radius = col("speed"), col("radius")
+        self.energy_max, self.start_energy = col("energy"), col("start_energy")
+        self.splash_radius = col("splash_radius")
+        self.healer = np.array([t.healer for t in types])
+        self.flying = np.array([t.flying for t in types])
+        self.static = self.speed <= 0
+        self.biological = np.array(["biological" in t.attributes for t in types])
+        self.line_splash = np.array([t.splash == "line" for t in types])
+        self.burst = np.array([t.splash == "burst" for t in types])
+        # bonus_vs[i, j]: whether attacker i's bonus applies to target j
+        self.bonus_vs = np.array([[bool(a.bonus_vs) and a.bonus_vs in b.attributes for b in types] for a in types])
+        self.hit_damage = self.damage[:, None] + self.bonus[:, None] * self.bonus_vs  # [attacker, target]
+        self.opponent = self.team[:, None] != self.team[None, :]
+        self.ground = ~self.flying
+        self.pair_radius = self.radius[:, None] + self.radius[None, :]
+        self.push_weight = np.where(self.static, 0.0, 1.0)
+        self.attack_point = spec.ally_pos.mean(axis=0)
+        self.pathable = spec.pathable
+        self.walls = not spec.pathable.all()
+        self.mobile = ~self.static
+        self.rows = np.arange(U)
+        self.any_healer = bool(self.healer.any())
+        self.any_shield = bool((self.shield_max > 0).any())
+        same_team = ~self.opponent
+        np.fill_diagonal(same_team, False)
+        self.heal_pairs = same_team & self.biological[None, :]  # [medivac, ally it may heal]
+        self.upper = np.array([spec.width, spec.height]) - self.radius[:, None]
+        self.rng = np.random.default_rng()
+        self.reset(self.rng)
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+        spec = self.spec
+        self.pos = np.concatenate([spec.ally_pos, spec.enemy_pos]).copy()
+        self.hp = self.hp_max.copy()
+        self.shield = self.shield_max.copy()
+        self.energy = self.start_energy.copy()
+        self.cooldown = np.zeros(self.n_units)
+        self.alive = np.ones(self.n_units, bool)
+        self.last_hit = np.full(self.n_units, -np.inf)
+        self.time = 0.0
+        self.command = np.full(self.n_units, IDLE)
+        self.command[self.n_agents :] = ATTACK_MOVE
+        self.target = np.full(self.n_units, -1)
+        self.point = np.repeat(self.attack_point[None], self.n_units, axis=0)
+        for _ in range(10):
+            self._separate()
+        self._measure()
+
+    # ---------------------------------------------------------------- orders
+    def order(self, agent: int, action: int) -> None:
+        """Agent ``agent`` takes SMAC action ``action`` (checked by the env against the mask)."""
+        if action == 0 or not self.alive[agent]:
+            return
+        if action == 1:
+            self.command[agent], self.target[agent] = IDLE, -1
+        elif action < 6:
+            self.command[agent], self.target[agent] = MOVE, -1
+            self.point[agent] = self.pos[agent] + MOVE_AMOUNT * DIRECTIONS[action - 2]
+        elif self.healer[agent]:
+            self.command[agent], self.target[agent] = HEAL, action - 6
+        else:
+            self.command[agent], self.target[agent] = ATTACK, self.n_agents + action - 6
+
+    def can_move(self, unit: int) -> np.ndarray:
+        """Whether the point half a move away is open ground, per direction (SMAC's move feasibility)."""
+        probe = self.pos[unit] + DIRECTIONS * (MOVE_AMOUNT / 2)
+        return self._open(probe)
+
+    def _open(self, points: np.ndarray) -> np.ndarray:
+        x, y = points[..., 0], points[..., 1]
+        h, w = self.pathable.shape
+        inside = (x >= 0) & (y >= 0) & (x < self.spec.width) & (y < self.spec.height)
+        xi = np.clip(x.astype(int), 0, w - 1)
+        yi = np.clip(y.astype(int), 0, h - 1)
+        return inside & self.pathable[yi, xi]
+
+    # ------------------------------------------------------------------ ticks
+    def run_step(self) -> None:
+        for _ in range(TICKS_PER_STEP):
+            if not (self.alive[: self.n_agents].any() and self.alive[self.n_agents :].any()):
+                break
+            self._tick()
+
+    def _measure(self) -> None:
+        """Pairwise offsets and centre distances of the current positions (reused until units move)."""
+        self.diff = self.pos[None, :, :] - self.pos[:, None, :]  # [i, j] = pos_j - pos_i
+        self.dist = np.sqrt(np.einsum("ijk,ijk->ij", self.diff, self.diff))
+        self.edge = self.dist - self.pair_radius
+
+    def _tick(self) -> None:
+        alive = self.alive
+        dist, edge = self.dist, self.edge
+        self._choose_targets(dist, edge)
+        target = self.target
+        has_target = alive & (target >= 0)
+        t = np.where(has_target, target, 0)
+        edge_t = edge[self.rows, t]
+        in_range = has_target & (edge_t <= self.weapon_range)
+        if self.any_healer:
+            heals = in_range & self.healer
+            if heals.any():
+                self._heal(np.flatnonzero(heals))
+            fires = in_range & ~self.healer & (self.cooldown <= 0)
+        else:
+            fires = in_range & (self.cooldown <= 0)
+        if fires.any():
+            self._fire(np.flatnonzero(fires))
+            alive = self.alive
+
+        # where each unit walks this tick: after its target, or to its point
+        command = self.command
+        chase = alive & has_target & ~in_range & (command != IDLE)
+        to_point = alive & ~has_target & ((command == MOVE) | (command == ATTACK_MOVE))
+        walking = (chase | to_point) & self.mobile
+        if walking.any():
+            goal = np.where(chase[:, None], self.pos[t], self.point)
+            self._walk(np.flatnonzero(walking), goal, chase, edge_t)
+        self._separate()
+
+        np.maximum(self.cooldown - DT, 0.0, out=self.cooldown)
+        if self.any_shield:
+            regen = (self.time - self.last_hit >= SHIELD_REGEN_DELAY) & alive
+            np.minimum(self.shield + SHIELD_REGEN_RATE * DT * regen, self.shield_max, out=self.shield)
+        if self.any_healer:
+            np.minimum(
+                self.energy + MEDIVAC_ENERGY_REGEN * DT * (self.energy_max > 0), self.energy_max, out=self.energy
+            )
+        self.time += DT
+
+    def _choose_targets(self, dist: np.ndarray, edge: np.ndarray) -> None:
+        """Drop lapsed targets and pick new ones for idle and attack-moving units (and idle medivacs)."""
+        alive, command, target = self.alive, self.command, self.target
+        has = target >= 0
+        if has.any():
+            t = np.where(has, target, 0)
+            lapsed = ~alive[t]
+            lapsed |= (command == ATTACK_MOVE) & (dist[self.rows, t] > SIGHT_RANGE)
+            lapsed |= (command == IDLE) & (edge[self.rows, t] > self.weapon_range)  # idle units do not chase
+            if self.any_healer:
+                lapsed |= self.healer & (self.hp[t] >= self.hp_max[t])
+            lapsed &= has
+            if lapsed.any():
+                target[lapsed] = -1
+                command[lapsed & ((command == ATTACK) | (command == HEAL))] = IDLE
+        need = alive & (target < 0) & ((command == IDLE) | (command == ATTACK_MOVE))
+        if not need.any():
+            return
+        rows = np.flatnonzero(need)
+        # attack-move: the nearest opponent in sight; idle: the nearest one already within weapon range;
+        # medivacs: the nearest damaged biological ally within reach
+        seeking = (command[rows] == ATTACK_MOVE) & ~self.healer[rows]
+        reach = np.where(seeking[:, None], dist[rows] <= SIGHT_RANGE, edge[rows] <= self.weapon_range[rows, None])
+        candidates = self.opponent[rows]
+        if self.any_healer:
+            damaged = self.heal_pairs[rows] & (self.hp < self.hp_max)[None, :]
+            candidates = np.where(self.healer[rows, None], damaged, candidates)
+        d = np.where(candidates & reach & alive[None, :], dist[rows], np.inf)
+        best = d.argmin(axis=1)
+        target[rows] = np.where(d[np.arange(len(rows)), best] < np.inf, best, -1)
+
+    def _fire(self, shooters: np.ndarray) -> None:
+        for a in self.rng.permutation(shooters):
+            t = self.target[a]
+            if not (self.alive[a] and self.alive[t]):
+                continue  # killed earlier in this tick, or the target is already dead
+            if self.burst[a]:
+                d = np.sqrt(((self.pos - self.pos[a]) ** 2).sum(-1)) - self.radius
+                hit = np.flatnonzero(self.opponent[a] & self.alive & (d <= self.splash_radius[a]))
+                for j in hit:
+                    self._damage(a, j)
+                self.hp[a], self.alive[a] = 0.0, False
+                continue
+            self._damage(a, t)
+            if self.line_splash[a]:
+                axis = self.pos[t] - self.pos[a]
+                axis /= max(np.linalg.norm(axis), 1e-9)
+                rel = self.pos - self.pos[t]
+                along = rel @ axis
+                across = rel @ np.array([-axis[1], axis[0]])
+                near = (np.abs(across) <= self.splash_radius[a] + self.radius) & (np.abs(along) <= self.radius + 0.3)
+                for j in np.flatnonzero(near & self.opponent[a] & self.alive):
+                    if j != t:
+                        self._damage(a, j)
+            self.cooldown[a] = self.cooldown_max[a]
+
+    def _damage(self, attacker: int, unit: int) -> None:
+        per_hit = self.hit_damage[attacker, unit]
+        for _ in range(int(self.attacks[attacker])):
+            absorbed = min(self.shield[unit], per_hit)
+            self.shield[unit] -= absorbed
+            rest = per_hit - absorbed
+            if rest > 0:  # what the shields do not stop, armour reduces (a full hit by at least 0.5)
+                self.hp[unit] -= max(rest - self.armor[unit], 0.5 if absorbed == 0 else 0.0)
+        self.last_hit[unit] = self.time
+        if self.hp[unit] <= 0:
+            self.hp[unit], self.shield[unit], self.alive[unit] = 0.0, 0.0, False
+
+    def _heal(self, medics: np.ndarray) -> None:
+        for m in medics:
+            t = self.target[m]
+            amount = min(MEDIVAC_HEAL_RATE * DT, self.hp_max[t] - self.hp[t], self.energy[m] / MEDIVAC_HEAL_COST)
+            if amount > 0:
+                self.hp[t] += amount
+                self.energy[m] -= amount * MEDIVAC_HEAL_COST
+
+    def _walk(self, units: np.ndarray, goal: np.ndarray, chase: np.ndarray, edge_to_target: np.ndarray) -> None:
+        delta = goal[units] - self.pos[units]
+        length = np.sqrt((delta**2).sum(-1))
+        room = np.where(chase[units], edge_to_target[units] - self.weapon_range[units] + 1e-3, length)
+        step = np.minimum(self.speed[units] * DT, np.maximum(room, 0.0))
+        move = delta * (step / np.maximum(length, 1e-9))[:, None]
+        arrived = self.command[units] == MOVE
+        arrived &= length <= self.speed[units] * DT
+        self.command[units[arrived]] = IDLE
+        self._place(units, self.pos[units] + move)
+
+    def _place(self, units: np.ndarray, new: np.ndarray) -> None:
+        """Move ``units`` to ``new``, sliding along walls and map edges instead of entering them."""
+        np.minimum(np.maximum(new, self.radius[units, None]), self.upper[units], out=new)
+        if self.walls:
+            ground = self.ground[units]
+            ok = self._open(new) | ~ground
+            if not ok.all():
+                old = self.pos[units]
+                only_x = np.column_stack([new[:, 0], old[:, 1]])
+                only_y = np.column_stack([old[:, 0], new[:, 1]])
+                new = np.where(ok[:, None], new, np.where(self._open(only_x)[:, None], only_x, only_y))
+                stuck = ~(self._open(new) | ~ground)
+                new[stuck] = old[stuck]
+        self.pos[units] = new
+
+    def _separate(self) -> None:
+        """Push overlapping ground units apart (static ones stay), then re-measure the distances."""
+        self._measure()
+        solid = self.alive & self.ground
+        overlap = -self.edge
+        overlap[~solid, :] = 0.0
+        overlap[:, ~solid] = 0.0
+        np.fill_diagonal(overlap, 0.0)
+        if overlap.max() <= 1e-9:
+            return
+        np.maximum(overlap, 0.0, out=overlap)
+        w = self.push_weight
+        share = w[:, None] / np.maximum(w[:, None] + w[None, :], 1e-9)  # how much of the overlap i gives way
+        dist = self.dist
+        same = dist < 1e-9
+        np.fill_diagonal(same, False)
+        unit = self.diff / np.maximum(dist, 1e-9)[..., None]  # from i towards j
+        if same.any():  # units on one spot separate along x, the later one to the right
+            order = np.sign(self.rows[None, :] - self.rows[:, None]).astype(float)
+            unit[same] = np.stack([order[same], np.zeros(same.sum())], -1)
+        push = -np.einsum("ij,ijk->ik", overlap * share, unit)
+        moved = np.flatnonzero(np.abs(push).sum(axis=1) > 0)
+        self._place(moved, self.pos[moved] + push[moved])
+        self._measure()
+
+    # ------------------------------------------------------------ outcomes
+    def team_alive(self, team: int) -> int:
+        return int(self.alive[self.team == team].sum())
