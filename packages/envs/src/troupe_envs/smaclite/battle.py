@@ -36,6 +36,9 @@ DT = 1.0 / 16.0
 MOVE_AMOUNT = 2.0
 SIGHT_RANGE = 9.0
 SHOOT_RANGE = 6.0  # SMAC's range for the attack actions (centre to centre)
+CROWDED = 0.1  # an overlap this deep gets another separation pass in the same tick ...
+MAX_PASSES = 4  # ... up to this many
+TOUCH = 0.05  # units closer than this (edge to edge) are in contact: a step does not press into them
 DIRECTIONS = np.array([[0.0, 1.0], [0.0, -1.0], [1.0, 0.0], [-1.0, 0.0]])  # north, south, east, west
 
 
@@ -69,7 +72,9 @@ class Battle:
         self.opponent = self.team[:, None] != self.team[None, :]
         self.ground = ~self.flying
         self.pair_radius = self.radius[:, None] + self.radius[None, :]
-        self.push_weight = np.where(self.static, 0.0, 1.0)
+        weight = np.where(self.static, 0.0, 1.0)
+        # how much of an overlap unit i gives way to unit j: half, all of it against a static unit
+        self.give_way = weight[:, None] / np.maximum(weight[:, None] + weight[None, :], 1e-9)
         self.attack_point = spec.ally_pos.mean(axis=0)
         self.pathable = spec.pathable
         self.walls = not spec.pathable.all()
@@ -100,8 +105,9 @@ class Battle:
         self.command[self.n_agents :] = ATTACK_MOVE
         self.target = np.full(self.n_units, -1)
         self.point = np.repeat(self.attack_point[None], self.n_units, axis=0)
+        self._overlapping = True
         for _ in range(10):
-            self._separate()
+            self._separate(moved=True)
         self._measure()
 
     # ---------------------------------------------------------------- orders
@@ -170,10 +176,11 @@ class Battle:
         chase = alive & has_target & ~in_range & (command != IDLE)
         to_point = alive & ~has_target & ((command == MOVE) | (command == ATTACK_MOVE))
         walking = (chase | to_point) & self.mobile
-        if walking.any():
+        moved = bool(walking.any())
+        if moved:
             goal = np.where(chase[:, None], self.pos[t], self.point)
             self._walk(np.flatnonzero(walking), goal, chase, edge_t)
-        self._separate()
+        self._separate(moved)
 
         np.maximum(self.cooldown - DT, 0.0, out=self.cooldown)
         if self.any_shield:
@@ -219,7 +226,7 @@ class Battle:
     def _fire(self, shooters: np.ndarray) -> None:
         for a in self.rng.permutation(shooters):
             t = self.target[a]
-            if not (self.alive[a] and self.alive[t]):
+            if t < 0 or not (self.alive[a] and self.alive[t]):
                 continue  # killed earlier in this tick, or the target is already dead
             if self.burst[a]:
                 d = np.sqrt(((self.pos - self.pos[a]) ** 2).sum(-1)) - self.radius
@@ -262,6 +269,7 @@ class Battle:
                 self.energy[m] -= amount * MEDIVAC_HEAL_COST
 
     def _walk(self, units: np.ndarray, goal: np.ndarray, chase: np.ndarray, edge_to_target: np.ndarray) -> None:
+        """Step ``units`` towards their goals; a step that would press into another unit is not taken."""
         delta = goal[units] - self.pos[units]
         length = np.sqrt((delta**2).sum(-1))
         room = np.where(chase[units], edge_to_target[units] - self.weapon_range[units] + 1e-3, length)
@@ -270,47 +278,73 @@ class Battle:
         arrived = self.command[units] == MOVE
         arrived &= length <= self.speed[units] * DT
         self.command[units[arrived]] = IDLE
+        # slide along the units already touching, instead of pressing into them
+        solid = self.alive & self.ground
+        touching = (self.edge[units] < TOUCH) & solid[None, :] & self.ground[units, None]
+        touching[np.arange(len(units)), units] = False
+        if touching.any():
+            towards = (self.diff[units] / np.maximum(self.dist[units], 1e-9)[..., None] * touching[..., None]).sum(1)
+            norm = np.sqrt((towards**2).sum(-1, keepdims=True))
+            towards = towards / np.maximum(norm, 1e-9)
+            into = np.maximum((move * towards).sum(-1, keepdims=True), 0.0)
+            move = move - into * towards
         self._place(units, self.pos[units] + move)
 
     def _place(self, units: np.ndarray, new: np.ndarray) -> None:
         """Move ``units`` to ``new``, sliding along walls and map edges instead of entering them."""
         np.minimum(np.maximum(new, self.radius[units, None]), self.upper[units], out=new)
         if self.walls:
+            old = self.pos[units]
             ground = self.ground[units]
-            ok = self._open(new) | ~ground
+            r = self.radius[units]
+            ok = self._disc_open(new, r) | ~ground
             if not ok.all():
-                old = self.pos[units]
                 only_x = np.column_stack([new[:, 0], old[:, 1]])
                 only_y = np.column_stack([old[:, 0], new[:, 1]])
-                new = np.where(ok[:, None], new, np.where(self._open(only_x)[:, None], only_x, only_y))
-                stuck = ~(self._open(new) | ~ground)
+                slide_x = self._disc_open(only_x, r)
+                new = np.where(ok[:, None], new, np.where(slide_x[:, None], only_x, only_y))
+                stuck = ~(self._disc_open(new, r) | ~ground)
                 new[stuck] = old[stuck]
         self.pos[units] = new
 
-    def _separate(self) -> None:
-        """Push overlapping ground units apart (static ones stay), then re-measure the distances."""
+    def _disc_open(self, centres: np.ndarray, radius: np.ndarray) -> np.ndarray:
+        """Whether discs at ``centres`` stand on open ground (centre and four edge points)."""
+        ok = self._open(centres)
+        for axis in (0, 1):
+            for sign in (-1.0, 1.0):
+                probe = centres.copy()
+                probe[:, axis] += sign * radius * 0.99
+                ok &= self._open(probe)
+        return ok
+
+    def _separate(self, moved: bool, passes: int = 1) -> None:
+        """Push overlapping ground units apart (static ones stay), after measuring the new distances.
+
+        One pass a tick; the distances kept for the next tick's targeting are those
+        measured before the push (off by the push, a small fraction of a unit).
+        """
+        if not moved and not self._overlapping:
+            return
         self._measure()
         solid = self.alive & self.ground
-        overlap = -self.edge
-        overlap[~solid, :] = 0.0
-        overlap[:, ~solid] = 0.0
+        overlap = -self.edge * (solid[:, None] & solid[None, :])
         np.fill_diagonal(overlap, 0.0)
-        if overlap.max() <= 1e-9:
+        self._overlapping = bool(overlap.max() > 1e-9)
+        if not self._overlapping:
             return
         np.maximum(overlap, 0.0, out=overlap)
-        w = self.push_weight
-        share = w[:, None] / np.maximum(w[:, None] + w[None, :], 1e-9)  # how much of the overlap i gives way
         dist = self.dist
+        unit = self.diff / np.maximum(dist, 1e-9)[..., None]  # from i towards j
         same = dist < 1e-9
         np.fill_diagonal(same, False)
-        unit = self.diff / np.maximum(dist, 1e-9)[..., None]  # from i towards j
         if same.any():  # units on one spot separate along x, the later one to the right
             order = np.sign(self.rows[None, :] - self.rows[:, None]).astype(float)
             unit[same] = np.stack([order[same], np.zeros(same.sum())], -1)
-        push = -np.einsum("ij,ijk->ik", overlap * share, unit)
-        moved = np.flatnonzero(np.abs(push).sum(axis=1) > 0)
-        self._place(moved, self.pos[moved] + push[moved])
-        self._measure()
+        push = -np.einsum("ij,ijk->ik", overlap * self.give_way, unit)
+        pushed = np.flatnonzero(push.any(axis=1))
+        self._place(pushed, self.pos[pushed] + push[pushed])
+        if overlap.max() > CROWDED and passes < MAX_PASSES:  # a dense crowd: another pass
+            self._separate(True, passes + 1)
 
     # ------------------------------------------------------------ outcomes
     def team_alive(self, team: int) -> int:

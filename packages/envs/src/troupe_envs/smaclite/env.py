@@ -7,7 +7,7 @@
 | Actions | `Discrete(6 + n_enemies)`: 0 no-op (dead only), 1 stop, 2-5 move N/S/E/W, 6+j attack enemy j |
 | Observations | `Box(-1, 1)`, SMAC's layout (see :mod:`troupe_envs.smaclite.observations`) |
 | State | `Box(-1, 1)`, SMAC's layout, last actions included by default |
-| Action mask | `infos[agent]["action_mask"]`, int8; a masked action raises `ValueError` |
+| Action mask | `infos[agent]["action_mask"]`, int8; a masked action raises `ValueError` (or stops) |
 | Reward | SMAC's team reward (damage, +10 a kill, +200 a win; max return 20), the same for every agent |
 
 A medivac's actions 6+j heal ally j instead.
@@ -48,6 +48,7 @@ class SMACliteConfig:
     reward_scale: bool = True
     reward_scale_rate: float = 20.0
     state_last_action: bool = True
+    unavailable_actions: str = "raise"  # or "stop": a masked action stops the unit (a dead one no-ops)
 
     @classmethod
     def parameter_names(cls) -> list[str]:
@@ -76,6 +77,8 @@ class SMACliteEnv(TroupeParallelEnv):
         self.observation_spaces = {a: spaces.Box(-1.0, 1.0, (ob.obs_dim,), np.float32) for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(ob.n_actions) for a in self.possible_agents}
         self.state_space = spaces.Box(-1.0, 1.0, (ob.state_dim,), np.float32)
+        if config.unavailable_actions not in ("raise", "stop"):
+            raise ValueError(f"unavailable_actions must be 'raise' or 'stop', got {config.unavailable_actions!r}")
         limit = config.max_cycles if config.max_cycles is not None else self.map.time_limit
         if not isinstance(limit, int) or limit < 1:
             raise ValueError(f"max_cycles must be an int >= 1, got {limit!r}")
@@ -108,7 +111,9 @@ class SMACliteEnv(TroupeParallelEnv):
         chosen = discrete_actions(actions, self.agents, self.n_actions)
         for i, action in enumerate(chosen):
             if not self._masks[i, action]:
-                raise ValueError(self._explain_masked(i, action))
+                if self.config.unavailable_actions == "raise":
+                    raise ValueError(self._explain_masked(i, action))
+                chosen[i] = 1 if self.battle.alive[i] else 0
         b, c = self.battle, self.config
         nA = b.n_agents
         before_hp = b.hp + b.shield
