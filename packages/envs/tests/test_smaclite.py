@@ -149,7 +149,7 @@ def test_units_walk_into_range_then_fire(tmp_path):
     env = duel(tmp_path, "zealot", "marine", distance=8.0)
     b = env.battle
     b.speed[1], b.mobile[1], b.command[1] = 0.0, False, IDLE
-    obs, _, _, _, infos = env.step({"agent_0": 1})  # stop: the marine (range 5) shoots the idle zealot
+    _, _, _, _, infos = env.step({"agent_0": 1})  # stop: the marine (range 5) shoots the idle zealot
     assert infos["agent_0"]["action_mask"][6] == 0  # 8 away: out of SMAC's attack range 6
     env.step({"agent_0": 4})  # east
     _, _, _, _, infos = env.step({"agent_0": 4})
@@ -233,7 +233,7 @@ def test_death_masks_and_termination(tmp_path):
     assert infos["agent_0"]["action_mask"].tolist() == [1] + [0] * 8  # dead: only no-op
     assert not obs["agent_0"].any()
     assert infos["agent_1"]["action_mask"][6] == 0  # enemy 0 is dead
-    with pytest.raises(ValueError, match="agent_0.*dead and may only take 0"):
+    with pytest.raises(ValueError, match=r"agent_0.*dead and may only take 0"):
         env.step({"agent_0": 1, "agent_1": 1, "agent_2": 1})
     with pytest.raises(ValueError, match="enemy 0 is dead or out of range"):
         env.step({"agent_0": 0, "agent_1": 6, "agent_2": 1})
@@ -385,7 +385,7 @@ def test_a_users_own_map(tmp_path):
         "enemies": [{"unit": "marine", "count": 3, "at": [15, 10]}],
     }
     env = env_with(data, tmp_path)
-    obs, infos = env.reset(seed=0)
+    env.reset(seed=0)
     # enemies 3 x (5 + 2 types), ally 1 x (5 + 2), own 1 + 2, moves 4
     assert env.observation_space("agent_0").shape == (4 + 21 + 7 + 3,)
     assert env.max_cycles == 30 and env.action_space("agent_1").n == 9
