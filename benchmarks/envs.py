@@ -2,8 +2,9 @@
 
 For every registered task this plays random legal actions in one process
 (episode resets inside the timed loop) and prints steps/s for ours and, when
-the anchor package is installed (``lbforaging`` for LBF), for the anchor driven
-through its own list API, with the ratio ours/anchor.  Ours and the anchor are
+the anchor package is installed (``lbforaging``, ``rware``, ``mpe2``; ``smaclite``
+from its git repository), for the anchor driven through its own API, with the
+ratio ours/anchor; a missing anchor is reported as missing.  Ours and the anchor are
 timed in alternation, several rounds each, so machine load hits both alike;
 the table reports the median round.
 
@@ -144,10 +145,78 @@ def _rware_factory(task_id: str) -> Callable[[], object] | None:
     return build
 
 
+# smaclite ships no 3m / 8m / 1c3s5z preset: those get a map file in its own format, laid out as its
+# presets are (groups at x=9 and x=23, y=16, attack point at the allies' spawn)
+SMACLITE_OWN_MAPS = {
+    "3m": ({"MARINE": 3}, False, {}),
+    "8m": ({"MARINE": 8}, False, {}),
+    "1c3s5z": ({"COLOSSUS": 1, "STALKER": 3, "ZEALOT": 5}, True, {"COLOSSUS": 0, "STALKER": 1, "ZEALOT": 2}),
+}
+
+
+def _smaclite_factory(task_id: str) -> Callable[[], object] | None:
+    """SMAClite (uoe-agents/smaclite, not on PyPI) when installed; its env has no time limit of its own."""
+    try:
+        import gymnasium as gym
+        import smaclite  # noqa: F401
+    except ImportError:
+        return None
+    name = task_id.split("/", 1)[1].rsplit("-v", 1)[0]
+    kwargs = dict(seed=0, disable_env_checker=True, render_mode=None)
+    if name in SMACLITE_OWN_MAPS:
+        import os
+        import tempfile
+
+        units, shields, ids = SMACLITE_OWN_MAPS[name]
+        n = sum(units.values())
+        spec = {
+            "name": name,
+            "num_allied_units": n,
+            "num_enemy_units": n,
+            "groups": [
+                {"x": 9, "y": 16, "faction": "ALLY", "units": units},
+                {"x": 23, "y": 16, "faction": "ENEMY", "units": units},
+            ],
+            "attack_point": [9, 16],
+            "terrain_preset": "SIMPLE",
+            "num_unit_types": len(units),
+            "ally_has_shields": shields,
+            "enemy_has_shields": shields,
+            **({"unit_type_ids": ids} if ids else {}),
+        }
+        path = os.path.join(tempfile.gettempdir(), f"troupe_bench_smaclite_{name}.json")
+        with open(path, "w") as fh:
+            json.dump(spec, fh)
+        return lambda: gym.make("smaclite/custom-v0", map_file=path, **kwargs).unwrapped
+    return lambda: gym.make(f"smaclite/{name}-v0", **kwargs).unwrapped
+
+
+def _time_smaclite(env, seconds: float, limit: int) -> float:
+    """SMAClite through its own list API: Python-int legal actions from ``get_avail_actions()``."""
+    sample = Sampler(0)
+    env.reset(seed=0)
+    steps = t = 0
+    t0 = time.perf_counter()
+    deadline = t0 + seconds
+    while True:
+        for _ in range(16):
+            masks = env.get_avail_actions()
+            _, _, done, _, _ = env.step([sample(len(m), np.asarray(m)) for m in masks])
+            steps += 1
+            t += 1
+            if done or t >= limit:
+                env.reset()
+                t = 0
+        now = time.perf_counter()
+        if now >= deadline:
+            return steps / (now - t0)
+
+
 ANCHORS = {
     "lbf": ("lbforaging", _lbforaging_factory),
     "mpe": ("mpe2", _mpe2_factory),
     "rware": ("rware", _rware_factory),
+    "smaclite": ("smaclite", _smaclite_factory),
 }
 PARALLEL_ANCHORS = {"mpe2"}  # PettingZoo-native anchors, timed through the same loop as ours
 
@@ -157,6 +226,8 @@ def time_anchor(name: str, build: Callable[[], object], seconds: float) -> float
     env = build()
     if name in PARALLEL_ANCHORS:
         return time_parallel(env, seconds)
+    if name == "smaclite":
+        return _time_smaclite(env, seconds, getattr(build, "limit", 10**9))
     n = len(env.action_space)
     sizes = [int(s.n) for s in env.action_space]
     sample = Sampler(0)
@@ -197,6 +268,8 @@ def main(argv: list[str] | None = None) -> None:
         family = troupe_envs.spec(task_id).family
         anchor_name, factory = ANCHORS.get(family, (None, lambda _t: None))
         build = factory(task_id) if anchor_name else None
+        if build is not None and family == "smaclite":
+            build.limit = troupe_envs.make(task_id).max_cycles  # the same time limit as ours
         time_ours(task_id, 0.2)  # warm-up
         if build is not None:
             time_anchor(anchor_name, build, 0.2)

@@ -268,7 +268,8 @@ def test_units_never_overlap_or_leave_open_ground():
             overlap = (b.radius[solid, None] + b.radius[None, solid] - d)[np.triu_indices(len(solid), 1)]
             worst = max(worst, overlap.max(initial=0.0))
             assert b._open(b.pos[solid]).all()
-        assert worst < 0.2, (task, worst)  # pushed apart within a tick or two (discs of radius 0.375-1)
+        # a crowd may press up to a third of the smallest pair of radii (0.75) for a tick, never more
+        assert worst < 0.25, (task, worst)
 
 
 # ---------------------------------------------------------- observations

@@ -37,7 +37,7 @@ class ValueBasedConfig:
     epsilon_start: float = 1.0
     epsilon_finish: float = 0.05
     epsilon_anneal_time: int = 50_000
-    evaluation_epsilon: float = 0.0  # exploration during evaluations (EPyMARL's name)
+    evaluation_epsilon: float = 0.05  # exploration during evaluations (EPyMARL's name; see the README)
     double_q: bool = True
     grad_norm_clip: float = 10.0
     standardise_rewards: bool = True

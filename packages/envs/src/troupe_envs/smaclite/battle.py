@@ -18,6 +18,8 @@ burst on contact and die.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from troupe_envs.smaclite.maps import MapSpec
@@ -40,6 +42,32 @@ CROWDED = 0.1  # an overlap this deep gets another separation pass in the same t
 MAX_PASSES = 4  # ... up to this many
 TOUCH = 0.05  # units closer than this (edge to edge) are in contact: a step does not press into them
 DIRECTIONS = np.array([[0.0, 1.0], [0.0, -1.0], [1.0, 0.0], [-1.0, 0.0]])  # north, south, east, west
+
+
+FIELD_RES = 4  # clearance samples per map unit
+
+
+def clearance_field(pathable: np.ndarray) -> np.ndarray:
+    """Distance from each sample point (``1/FIELD_RES`` apart) to the nearest wall cell (0 inside walls)."""
+    h, w = pathable.shape
+    ys, xs = np.nonzero(~pathable)
+    py = (np.arange(h * FIELD_RES) + 0.5) / FIELD_RES
+    px = (np.arange(w * FIELD_RES) + 0.5) / FIELD_RES
+    field = np.full((len(py), len(px)), np.inf)
+    for start in range(0, len(ys), 256):  # nearest point of each wall square, in chunks
+        cy, cx = ys[start : start + 256], xs[start : start + 256]
+        dy = np.maximum(np.maximum(cy[:, None] - py[None, :], py[None, :] - (cy[:, None] + 1)), 0.0)
+        dx = np.maximum(np.maximum(cx[:, None] - px[None, :], px[None, :] - (cx[:, None] + 1)), 0.0)
+        d = np.sqrt(dy[:, :, None] ** 2 + dx[:, None, :] ** 2).min(axis=0)
+        np.minimum(field, d, out=field)
+    return field
+
+
+@functools.lru_cache(maxsize=32)
+def _cached_clearance(pathable: bytes, shape: tuple[int, int]) -> np.ndarray:
+    field = clearance_field(np.frombuffer(pathable, bool).reshape(shape))
+    field.setflags(write=False)
+    return field
 
 
 class Battle:
@@ -78,6 +106,7 @@ class Battle:
         self.attack_point = spec.ally_pos.mean(axis=0)
         self.pathable = spec.pathable
         self.walls = not spec.pathable.all()
+        self.clearance = _cached_clearance(spec.pathable.tobytes(), spec.pathable.shape) if self.walls else None
         self.mobile = ~self.static
         self.rows = np.arange(U)
         self.any_healer = bool(self.healer.any())
@@ -308,14 +337,10 @@ class Battle:
         self.pos[units] = new
 
     def _disc_open(self, centres: np.ndarray, radius: np.ndarray) -> np.ndarray:
-        """Whether discs at ``centres`` stand on open ground (centre and four edge points)."""
-        ok = self._open(centres)
-        for axis in (0, 1):
-            for sign in (-1.0, 1.0):
-                probe = centres.copy()
-                probe[:, axis] += sign * radius * 0.99
-                ok &= self._open(probe)
-        return ok
+        """Whether discs at ``centres`` stand clear of walls (a lookup in the clearance field)."""
+        x = np.minimum((centres[:, 0] * FIELD_RES).astype(int), self.clearance.shape[1] - 1)
+        y = np.minimum((centres[:, 1] * FIELD_RES).astype(int), self.clearance.shape[0] - 1)
+        return self.clearance[np.maximum(y, 0), np.maximum(x, 0)] >= radius
 
     def _separate(self, moved: bool, passes: int = 1) -> None:
         """Push overlapping ground units apart (static ones stay), after measuring the new distances.
