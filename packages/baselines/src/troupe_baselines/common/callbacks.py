@@ -1,4 +1,4 @@
-"""Callbacks: periodic greedy evaluation, checkpoints and resumable snapshots.
+"""Callbacks: periodic evaluation, checkpoints and resumable snapshots.
 
 They plug into SB3's callback machinery (``BaseCallback``/``EventCallback``),
 so SB3's ``StopTrainingOnRewardThreshold`` works as ``callback_on_new_best``
@@ -22,7 +22,7 @@ def _crossed(previous: int, now: int, every: int) -> bool:
 
 
 class EvalCallback(EventCallback):
-    """Every ``eval_freq`` steps, ``n_eval_episodes`` greedy episodes on ``eval_env``.
+    """Every ``eval_freq`` steps, ``n_eval_episodes`` episodes on ``eval_env``, acting as ``model.evaluate``.
 
     Logs ``eval/mean_reward``, ``eval/std_reward`` (team return) and
     ``eval/win_rate`` when the env reports ``battle_won``; appends to
