@@ -208,7 +208,7 @@ class Battle:
         moved = bool(walking.any())
         if moved:
             goal = np.where(chase[:, None], self.pos[t], self.point)
-            self._walk(np.flatnonzero(walking), goal, chase, edge_t)
+            self._walk(walking, goal, chase, edge_t)
         self._separate(moved)
 
         np.maximum(self.cooldown - DT, 0.0, out=self.cooldown)
@@ -297,27 +297,26 @@ class Battle:
                 self.hp[t] += amount
                 self.energy[m] -= amount * MEDIVAC_HEAL_COST
 
-    def _walk(self, units: np.ndarray, goal: np.ndarray, chase: np.ndarray, edge_to_target: np.ndarray) -> None:
-        """Step ``units`` towards their goals; a step that would press into another unit is not taken."""
-        delta = goal[units] - self.pos[units]
-        length = np.sqrt((delta**2).sum(-1))
-        room = np.where(chase[units], edge_to_target[units] - self.weapon_range[units] + 1e-3, length)
-        step = np.minimum(self.speed[units] * DT, np.maximum(room, 0.0))
+    def _walk(self, walking: np.ndarray, goal: np.ndarray, chase: np.ndarray, edge_to_target: np.ndarray) -> None:
+        """Step the ``walking`` units (a mask) towards their goals, sliding along the units they touch."""
+        delta = goal - self.pos
+        length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
+        room = np.where(chase, edge_to_target - self.weapon_range + 1e-3, length)
+        stride = self.speed * DT
+        step = np.minimum(stride, np.maximum(room, 0.0)) * walking
         move = delta * (step / np.maximum(length, 1e-9))[:, None]
-        arrived = self.command[units] == MOVE
-        arrived &= length <= self.speed[units] * DT
-        self.command[units[arrived]] = IDLE
+        self.command[walking & (self.command == MOVE) & (length <= stride)] = IDLE
         # slide along the units already touching, instead of pressing into them
         solid = self.alive & self.ground
-        touching = (self.edge[units] < TOUCH) & solid[None, :] & self.ground[units, None]
-        touching[np.arange(len(units)), units] = False
+        touching = (self.edge < TOUCH) & (solid[:, None] & solid[None, :])
+        np.fill_diagonal(touching, False)
         if touching.any():
-            towards = (self.diff[units] / np.maximum(self.dist[units], 1e-9)[..., None] * touching[..., None]).sum(1)
-            norm = np.sqrt((towards**2).sum(-1, keepdims=True))
-            towards = towards / np.maximum(norm, 1e-9)
-            into = np.maximum((move * towards).sum(-1, keepdims=True), 0.0)
-            move = move - into * towards
-        self._place(units, self.pos[units] + move)
+            towards = np.einsum("ij,ijk->ik", touching / np.maximum(self.dist, 1e-9), self.diff)
+            towards /= np.maximum(np.sqrt(np.einsum("ij,ij->i", towards, towards)), 1e-9)[:, None]
+            into = np.maximum(np.einsum("ij,ij->i", move, towards), 0.0)
+            move -= into[:, None] * towards
+        units = np.flatnonzero(walking)
+        self._place(units, self.pos[units] + move[units])
 
     def _place(self, units: np.ndarray, new: np.ndarray) -> None:
         """Move ``units`` to ``new``, sliding along walls and map edges instead of entering them."""
