@@ -296,3 +296,19 @@ def test_several_envs_collect_together():
     model.learn(1000)
     assert model.env.n_envs == 3 and model.n_episodes % 3 == 0
     assert model.buffer.size == model.n_episodes
+
+
+def test_training_on_smaclite_reports_win_rates_and_smacs_return():
+    make = lambda: troupe_envs.make("smaclite/3m-v0")  # noqa: E731
+    model = QMIX(make(), seed=0, batch_size=4, reward_scalarisation="mean")
+    assert (model.env.obs_dim, model.env.state_dim, model.env.n_actions) == (30, 48, 9)
+    model.learn(300)
+    result = model.evaluate(make(), n_episodes=3, seed=0)
+    assert 0.0 <= result["win_rate"] <= 1.0
+    # every agent gets SMAC's team reward: the mean over agents is SMAC's return (at most 20)
+    assert all(0.0 <= r <= 20.0 + 1e-6 for r in result["returns"])
+    summed = QMIX(make(), seed=0, batch_size=4).evaluate(make(), n_episodes=3, seed=0)["returns"]
+    fresh = QMIX(make(), seed=0, batch_size=4, reward_scalarisation="mean").evaluate(make(), n_episodes=3, seed=0)
+    np.testing.assert_allclose(summed, 3 * np.array(fresh["returns"]), rtol=1e-5)
+    with pytest.raises(ValueError, match="'sum' or 'mean'"):
+        QMIX(make(), reward_scalarisation="max")

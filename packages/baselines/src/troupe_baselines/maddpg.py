@@ -43,6 +43,7 @@ class MADDPGConfig:
     grad_norm_clip: float = 10.0
     standardise_rewards: bool = True
     common_reward: bool = True  # False: each agent's critic learns its own reward (general-sum)
+    reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
     actor_reg: float = 0.001
     gumbel_temperature: float = 1.0
     n_envs: int = 1

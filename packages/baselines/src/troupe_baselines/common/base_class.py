@@ -51,11 +51,13 @@ class Episodes:
     batch: EpisodeBatch
     lengths: np.ndarray  # [E]
     infos: list[dict]  # the last info of each episode (battle_won, ...)
+    reward_scalarisation: str = "sum"
 
     @property
     def returns(self) -> np.ndarray:
-        """Team return of each episode (sum over time and agents)."""
-        return self.batch.reward.sum(axis=(1, 2))
+        """Team return of each episode: over time, the sum (or mean) of the agents' rewards."""
+        per_step = self.batch.reward.mean(axis=2) if self.reward_scalarisation == "mean" else self.batch.reward.sum(2)
+        return per_step.sum(axis=1)
 
 
 class MultiAgentAlgorithm:
@@ -88,6 +90,8 @@ class MultiAgentAlgorithm:
         self.config = self.config_class(**{**self.defaults, **hyperparameters})
         if self.requires_common_reward and not getattr(self.config, "common_reward", True):
             raise ValueError(f"{type(self).__name__} learns from the team reward only; common_reward must be True")
+        if self.config.reward_scalarisation not in ("sum", "mean"):
+            raise ValueError(f"reward_scalarisation must be 'sum' or 'mean', got {self.config.reward_scalarisation!r}")
         self.seed, self.verbose, self.device = seed, verbose, th.device(device)
         self.env: MultiAgentEnvAdapter | None = None
         if env is not None:
@@ -159,10 +163,20 @@ class MultiAgentAlgorithm:
         return MultiAgentEnvAdapter(env, episode_limit)
 
     def _reward(self, reward: np.ndarray, filled: np.ndarray) -> th.Tensor:
-        """Training rewards ``[B, T, N]``: the team reward for every agent when ``common_reward``, standardised."""
+        """Training rewards ``[B, T, N]``: the team reward for every agent when ``common_reward``, standardised.
+
+        The team reward is the sum of the agents' rewards, or their mean with
+        ``reward_scalarisation="mean"`` (for envs that give every agent the whole
+        team reward, as SMAC-lite does).
+        """
         c = self.config
         if getattr(c, "common_reward", True):
-            reward = np.repeat(reward.sum(axis=-1, keepdims=True), reward.shape[-1], axis=-1)
+            team = (
+                reward.mean(axis=-1, keepdims=True)
+                if c.reward_scalarisation == "mean"
+                else reward.sum(-1, keepdims=True)
+            )
+            reward = np.repeat(team, reward.shape[-1], axis=-1)
         if c.standardise_rewards:
             self.reward_rms.update(reward[filled].reshape(-1))
             reward = (reward - self.reward_rms.mean) / np.sqrt(self.reward_rms.var + 1e-8)
@@ -273,7 +287,7 @@ class MultiAgentAlgorithm:
             ep_term[:, :t_max],
             filled[:, :t_max],
         )
-        return Episodes(batch, lengths, infos)
+        return Episodes(batch, lengths, infos, self.config.reward_scalarisation)
 
     # -------------------------------------------------------------- learning
     def learn(

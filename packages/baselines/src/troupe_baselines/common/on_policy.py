@@ -48,6 +48,7 @@ class OnPolicyConfig:
     grad_norm_clip: float = 10.0
     standardise_rewards: bool = True
     common_reward: bool = True  # False: each agent learns from its own reward
+    reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
     epochs: int = 1
     eps_clip: float | None = None  # PPO's ratio clip; None: plain policy gradient
     evaluation_greedy: bool = False  # evaluations sample the policy, as EPyMARL's (True: its most likely action)

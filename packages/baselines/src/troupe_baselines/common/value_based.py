@@ -41,6 +41,7 @@ class ValueBasedConfig:
     double_q: bool = True
     grad_norm_clip: float = 10.0
     standardise_rewards: bool = True
+    reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
     n_envs: int = 1
     mixing_embed_dim: int = 32
     hypernet_layers: int = 2
