@@ -159,6 +159,11 @@ class Battle:
         probe = self.pos[unit] + DIRECTIONS * (MOVE_AMOUNT / 2)
         return self._open(probe)
 
+    def can_move_all(self) -> np.ndarray:
+        """:meth:`can_move` for every unit at once: ``[unit, direction]``."""
+        probe = self.pos[:, None, :] + DIRECTIONS[None] * (MOVE_AMOUNT / 2)
+        return self._open(probe)
+
     def _open(self, points: np.ndarray) -> np.ndarray:
         x, y = points[..., 0], points[..., 1]
         h, w = self.pathable.shape
@@ -190,14 +195,14 @@ class Battle:
         edge_t = edge[self.rows, t]
         in_range = has_target & (edge_t <= self.weapon_range)
         if self.any_healer:
-            heals = in_range & self.healer
-            if heals.any():
-                self._heal(np.flatnonzero(heals))
-            fires = in_range & ~self.healer & (self.cooldown <= 0)
+            medics = np.flatnonzero(in_range & self.healer)
+            if medics.size:
+                self._heal(medics)
+            shooters = np.flatnonzero(in_range & ~self.healer & (self.cooldown <= 0))
         else:
-            fires = in_range & (self.cooldown <= 0)
-        if fires.any():
-            self._fire(np.flatnonzero(fires))
+            shooters = np.flatnonzero(in_range & (self.cooldown <= 0))
+        if shooters.size:
+            self._fire(shooters)
             alive = self.alive
 
         # where each unit walks this tick: after its target, or to its point

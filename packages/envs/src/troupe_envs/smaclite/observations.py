@@ -48,6 +48,7 @@ class ObservationBuilder:
         self.others = np.array([[j for j in range(nA) if j != i] for i in range(nA)], int).reshape(nA, nA - 1)
         # the heal targets of a medivac are the allies that are not medivacs
         self.healable = np.array([not t.healer for t in b.types[:nA]])
+        self.any_healer = bool(b.healer[:nA].any())
         self.size = np.array([spec.width, spec.height])
 
     def _health(self, units: slice) -> np.ndarray:
@@ -66,22 +67,21 @@ class ObservationBuilder:
 
     def action_masks(self) -> np.ndarray:
         b = self.battle
-        nA = b.n_agents
+        nA, nE = b.n_agents, b.n_enemies
+        live = b.alive[:nA]
         masks = np.zeros((nA, self.n_actions), np.int8)
         diff = b.pos[None, :, :] - b.pos[:nA, None, :]
-        dist = np.sqrt((diff**2).sum(-1))  # [agent, unit]
-        for i in range(nA):
-            if not b.alive[i]:
-                masks[i, 0] = 1
-                continue
-            masks[i, 1] = 1
-            masks[i, 2:6] = b.can_move(i)
-            if b.healer[i]:
-                ok = b.alive[:nA] & self.healable & (dist[i, :nA] <= SHOOT_RANGE)
-                width = min(nA, self.n_actions - 6)
-                masks[i, 6 : 6 + width] = ok[:width]
-            else:
-                masks[i, 6:] = b.alive[nA:] & (dist[i, nA:] <= SHOOT_RANGE)
+        dist = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))  # [agent, unit]
+        masks[:, 0] = ~live
+        masks[:, 1] = live
+        masks[:, 2:6] = b.can_move_all()[:nA] & live[:, None]
+        masks[:, 6:] = live[:, None] & b.alive[None, nA:] & (dist[:, nA:] <= SHOOT_RANGE)
+        if self.any_healer:
+            width = min(nA, nE)
+            heal = live[:, None] & (b.alive[:nA] & self.healable)[None, :] & (dist[:, :nA] <= SHOOT_RANGE)
+            medics = b.healer[:nA]
+            masks[medics, 6:] = 0
+            masks[medics, 6 : 6 + width] = heal[medics, :width]
         return masks
 
     def observe(self, masks: np.ndarray) -> np.ndarray:
