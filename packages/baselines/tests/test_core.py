@@ -268,6 +268,12 @@ def test_whole_episode_unroll_equals_stepping(share, use_rnn):
         q, hidden = net(obs[:, t], hidden)
         steps.append(q)
     th.testing.assert_close(net.forward_sequence(obs), th.stack(steps, dim=1))
+    # acting runs the same maths in numpy: the same values, step after step
+    hidden, acted = None, []
+    for t in range(7):
+        q, hidden = net.act(obs[:, t].numpy(), hidden)
+        acted.append(q)
+    np.testing.assert_allclose(np.stack(acted, axis=1), th.stack(steps, dim=1).detach().numpy(), rtol=1e-5, atol=1e-6)
 
 
 def test_importing_troupe_baselines_does_not_import_troupe_envs():

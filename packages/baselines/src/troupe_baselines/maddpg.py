@@ -84,9 +84,8 @@ class MADDPG(OffPolicyAlgorithm):
 
     def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
         """Exploration samples the policy (the forward pass of the hard Gumbel-softmax); otherwise its argmax."""
-        with th.no_grad():
-            logits, hidden = self.policy(th.as_tensor(obs, device=self.device), hidden)
-        return categorical_actions(logits.cpu().numpy(), avail, self.rng, sample=mode == "explore"), hidden
+        logits, hidden = self.policy.act(obs, hidden)
+        return categorical_actions(logits, avail, self.rng, sample=mode == "explore"), hidden
 
     def critic_inputs(self, states: th.Tensor, joint: th.Tensor) -> th.Tensor:
         """``states [B, T, S]`` and per-agent joint actions ``[B, T, N, N*A]`` -> ``[B, T, N, in_dim]``."""

@@ -228,11 +228,10 @@ class MultiAgentAlgorithm:
                     raise ValueError(f"the action mask of {agent!r} allows no action")
         if episode_start is not None and np.any(episode_start):
             state = None
-        hidden = None if state is None else th.as_tensor(state, device=self.device).view(1, self.n_agents, -1)
+        hidden = None if state is None else np.asarray(state, dtype=np.float32).reshape(1, self.n_agents, -1)
         actions, hidden = self._policy_step(obs, avail, hidden, "greedy" if deterministic else "explore")
         out = {agent: int(actions[0, i]) for i, agent in enumerate(s.agents) if agent in observation}
-        recurrent = isinstance(hidden, th.Tensor) and getattr(self.config, "use_rnn", False)
-        return out, (hidden.cpu().numpy()[0] if recurrent else None)
+        return out, (np.array(hidden[0]) if getattr(self.config, "use_rnn", False) else None)
 
     @property
     def evaluation_deterministic(self) -> bool:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import torch as th
 from torch import nn
 from torch.nn import functional as F
@@ -62,6 +63,47 @@ class AgentNetwork(nn.Module):
         else:
             h = F.relu(self.core[k](x))
         return self.fc2[k](h), h
+
+    def act(self, obs: np.ndarray, hidden: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`forward` for acting, as numpy arrays (``[batch, n_agents, ...]``), without autograd.
+
+        On CPU the same maths runs in numpy on the parameters' memory: for the
+        few rows of a collection step this costs a fraction of a torch call
+        (whose GRU sets up its kernels every time).  Elsewhere it calls :meth:`forward`.
+        """
+        if self.agent_ids.device.type != "cpu":
+            with th.no_grad():
+                h = None if hidden is None else th.as_tensor(hidden, device=self.agent_ids.device)
+                out, h = self(th.as_tensor(obs, device=self.agent_ids.device), h)
+            return out.cpu().numpy(), h.cpu().numpy()
+        batch = obs.shape[0]
+        if hidden is None:
+            hidden = np.zeros((batch, self.n_agents, self.hidden_dim), np.float32)
+        if self.add_agent_id:
+            ids = np.broadcast_to(np.eye(self.n_agents, dtype=np.float32), (batch, self.n_agents, self.n_agents))
+            obs = np.concatenate([obs, ids], axis=-1)
+        if self.share_parameters:
+            out, h = self._act_one(0, obs.reshape(batch * self.n_agents, -1), hidden.reshape(batch * self.n_agents, -1))
+            return out.reshape(batch, self.n_agents, -1), h.reshape(batch, self.n_agents, -1)
+        outs = [self._act_one(i, obs[:, i], hidden[:, i]) for i in range(self.n_agents)]
+        return np.stack([o for o, _ in outs], axis=1), np.stack([h for _, h in outs], axis=1)
+
+    def _act_one(self, k: int, x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        def linear(layer: nn.Linear, v: np.ndarray) -> np.ndarray:
+            return v @ layer.weight.detach().numpy().T + layer.bias.detach().numpy()
+
+        x = np.maximum(linear(self.fc1[k], x), 0.0)
+        if self.use_rnn:
+            gru, H = self.core[k], self.hidden_dim
+            gi = x @ gru.weight_ih_l0.detach().numpy().T + gru.bias_ih_l0.detach().numpy()
+            gh = h @ gru.weight_hh_l0.detach().numpy().T + gru.bias_hh_l0.detach().numpy()
+            rz = 1.0 / (1.0 + np.exp(-(gi[:, : 2 * H] + gh[:, : 2 * H])))
+            r, z = rz[:, :H], rz[:, H:]
+            n = np.tanh(gi[:, 2 * H :] + r * gh[:, 2 * H :])
+            h = (n + z * (h - n)).astype(np.float32, copy=False)
+        else:
+            h = np.maximum(linear(self.core[k], x), 0.0)
+        return linear(self.fc2[k], h), h
 
     def forward_sequence(self, obs: th.Tensor) -> th.Tensor:
         """Q-values for whole episodes ``[batch, time, n_agents, obs_dim]`` from a zero state.

@@ -101,10 +101,9 @@ class OnPolicyAlgorithm(MultiAgentAlgorithm):
     # -------------------------------------------------------------- acting
     def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
         """A sample of the masked policy (Gumbel-max with the model's generator), or its mode when greedy."""
-        with th.no_grad():
-            logits, hidden = self.policy(th.as_tensor(obs, device=self.device), hidden)
+        logits, hidden = self.policy.act(obs, hidden)
         greedy = mode == "greedy" or (mode == "evaluate" and self.config.evaluation_greedy)
-        return categorical_actions(logits.cpu().numpy(), avail, self.rng, sample=not greedy), hidden
+        return categorical_actions(logits, avail, self.rng, sample=not greedy), hidden
 
     # -------------------------------------------------------------- learning
     @property

@@ -93,10 +93,9 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
 
     def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
         """Epsilon-greedy over the available actions (epsilon 0 when greedy, ``evaluation_epsilon`` in evaluations)."""
-        with th.no_grad():
-            q, hidden = self.policy(th.as_tensor(obs, device=self.device), hidden)
+        q, hidden = self.policy.act(obs, hidden)
         epsilon = {"explore": self.epsilon, "evaluate": self.config.evaluation_epsilon, "greedy": 0.0}[mode]
-        return self._select(q.cpu().numpy(), avail, epsilon), hidden
+        return self._select(q, avail, epsilon), hidden
 
     def _select(self, q: np.ndarray, avail: np.ndarray, epsilon: float) -> np.ndarray:
         """Epsilon-greedy over the available actions; ``q``/``avail`` are ``[env, agent, action]``."""
