@@ -390,3 +390,28 @@ def test_a_users_own_map(tmp_path):
     # enemies 3 x (5 + 2 types), ally 1 x (5 + 2), own 1 + 2, moves 4
     assert env.observation_space("agent_0").shape == (4 + 21 + 7 + 3,)
     assert env.max_cycles == 30 and env.action_space("agent_1").n == 9
+
+
+def test_kiting_beats_a_zealot_that_wins_a_stand_up_fight(tmp_path):
+    from troupe_envs.smaclite.battle import DIRECTIONS
+
+    def fight(policy):
+        env = duel(tmp_path, "stalker", "zealot", distance=6.0)
+        _, infos = env.reset(seed=0)
+        while env.agents:
+            _, _, _, _, infos = env.step({"agent_0": policy(env, infos["agent_0"]["action_mask"])})
+        return infos["agent_0"]["battle_won"]
+
+    def stand(env, mask):
+        return 6 if mask[6] else 1
+
+    def kite(env, mask):  # fire when the weapon is ready, otherwise step away from the zealot
+        b = env.battle
+        if b.cooldown[0] <= 0 and mask[6]:
+            return 6
+        moves = [a for a in range(2, 6) if mask[a]]
+        landing = [np.clip(b.pos[0] + 2 * DIRECTIONS[a - 2], 1, 31) for a in moves]
+        return moves[int(np.argmax([np.linalg.norm(p - b.pos[1]) for p in landing]))]
+
+    assert not fight(stand)  # 160 hit points and shields against the zealot's 16 a volley
+    assert fight(kite)  # faster (4.13 against 3.15) and out of reach between shots
