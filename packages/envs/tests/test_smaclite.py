@@ -415,3 +415,22 @@ def test_kiting_beats_a_zealot_that_wins_a_stand_up_fight(tmp_path):
 
     assert not fight(stand)  # 160 hit points and shields against the zealot's 16 a volley
     assert fight(kite)  # faster (4.13 against 3.15) and out of reach between shots
+
+
+def test_banelings_burst_on_contact(tmp_path):
+    data = {
+        "name": "burst",
+        "size": [32, 32],
+        "time_limit": 50,
+        "allies": [{"unit": "marine", "at": [10, 16]}, {"unit": "marine", "at": [10, 17]},
+                   {"unit": "marine", "at": [10, 22]}],
+        "enemies": [{"unit": "baneling", "at": [14, 16.5]}],
+    }
+    env = env_with(data, tmp_path)
+    env.reset(seed=0)
+    b = env.battle
+    b.cooldown[:3] = 1e9  # the marines hold their fire
+    while env.agents and b.alive[3]:
+        env.step({a: 1 for a in env.agents})
+    # it reached them and burst: 16 + 19 against light to every marine within 2.2, and died
+    assert b.hp[:2].tolist() == [10.0, 10.0] and b.hp[2] == 45.0 and not b.alive[3]
