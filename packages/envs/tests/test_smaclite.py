@@ -422,8 +422,11 @@ def test_banelings_burst_on_contact(tmp_path):
         "name": "burst",
         "size": [32, 32],
         "time_limit": 50,
-        "allies": [{"unit": "marine", "at": [10, 16]}, {"unit": "marine", "at": [10, 17]},
-                   {"unit": "marine", "at": [10, 22]}],
+        "allies": [
+            {"unit": "marine", "at": [10, 16]},
+            {"unit": "marine", "at": [10, 17]},
+            {"unit": "marine", "at": [10, 22]},
+        ],
         "enemies": [{"unit": "baneling", "at": [14, 16.5]}],
     }
     env = env_with(data, tmp_path)
