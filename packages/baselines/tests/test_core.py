@@ -318,3 +318,12 @@ def test_training_on_smaclite_reports_win_rates_and_smacs_return():
     np.testing.assert_allclose(summed, 3 * np.array(fresh["returns"]), rtol=1e-5)
     with pytest.raises(ValueError, match="'sum' or 'mean'"):
         QMIX(make(), reward_scalarisation="max")
+
+
+def test_iql_learns_individual_rewards_and_the_mixers_refuse_them():
+    model = IQL(troupe_envs.make("mpe/adversary-v0"), common_reward=False, seed=0, batch_size=4)
+    model.learn(300)
+    assert model.n_updates > 0
+    for cls in (VDN, QMIX):
+        with pytest.raises(ValueError, match="team reward only"):
+            cls(troupe_envs.make("mpe/adversary-v0"), common_reward=False)

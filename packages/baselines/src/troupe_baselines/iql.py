@@ -1,4 +1,7 @@
-"""Independent Q-learning (Tan 1993; Papoudakis et al. section 2): every agent learns its own Q on the team reward."""
+"""Independent Q-learning (Tan 1993; Papoudakis et al. section 2): every agent learns its own Q.
+
+On the team reward by default (as the paper), or each on its own reward with ``common_reward=False``.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +14,7 @@ class IQL(ValueBasedAlgorithm):
     """IQL with EPyMARL's defaults: GRU agents of 128 units, lr 3e-4, epsilon annealed over 200k steps."""
 
     name = "iql"
+    requires_common_reward = False  # independent learners: common_reward=False gives each its own reward
     defaults: ClassVar[dict[str, Any]] = {
         "learning_rate": 3e-4,
         "hidden_dim": 128,

@@ -42,6 +42,7 @@ class ValueBasedConfig:
     grad_norm_clip: float = 10.0
     standardise_rewards: bool = True
     reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
+    common_reward: bool = True  # IQL only: False trains each agent's Q on its own reward
     n_envs: int = 1
     mixing_embed_dim: int = 32
     hypernet_layers: int = 2
@@ -53,7 +54,7 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
 
     name = "value_based"
     config_class = ValueBasedConfig
-    requires_common_reward = True
+    requires_common_reward = True  # mixers learn the team reward; IQL lifts this
 
     def _build(self) -> None:
         c, s = self.config, self.spaces
@@ -120,7 +121,9 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
         states = th.as_tensor(batch.state, device=dev)
         avail = th.as_tensor(batch.avail, device=dev)
         actions = th.as_tensor(batch.actions, device=dev)
-        reward = self._reward(batch.reward, batch.filled)[..., 0]  # the team reward [B, T]
+        reward = self._reward(batch.reward, batch.filled)  # [B, T, N]: the team's, or each agent's own
+        if self.mixer is not None:
+            reward = reward[..., :1]  # the team reward, [B, T, 1]
         terminated = th.as_tensor(batch.terminated, dtype=th.float32, device=dev)
         mask = th.as_tensor(batch.filled, dtype=th.float32, device=dev)
 
@@ -138,7 +141,7 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
             chosen = self.mixer(chosen, states[:, :-1])  # [B, T, 1]
             with th.no_grad():
                 target_max = self.target_mixer(target_max, states[:, 1:])
-        targets = reward.unsqueeze(-1) + c.gamma * (1 - terminated.unsqueeze(-1)) * target_max
+        targets = reward + c.gamma * (1 - terminated.unsqueeze(-1)) * target_max
         td = (chosen - targets.detach()) * mask.unsqueeze(-1)
         loss = (td**2).sum() / (mask.sum() * td.shape[-1])
         grad_norm = self._clip_and_step(self.optimizer, loss, c.grad_norm_clip)
