@@ -134,10 +134,17 @@ class Battle:
         self.command[self.n_agents :] = ATTACK_MOVE
         self.target = np.full(self.n_units, -1)
         self.point = np.repeat(self.attack_point[None], self.n_units, axis=0)
+        self._update_solid()
         self._overlapping = True
         for _ in range(10):
             self._separate(moved=True)
         self._measure()
+
+    def _update_solid(self) -> None:
+        """Pairs of distinct live ground units (the ones that collide); kept until a unit dies."""
+        solid = self.alive & self.ground
+        self.solid_pairs = solid[:, None] & solid[None, :]
+        np.fill_diagonal(self.solid_pairs, False)
 
     # ---------------------------------------------------------------- orders
     def order(self, agent: int, action: int) -> None:
@@ -268,6 +275,7 @@ class Battle:
                 for j in hit:
                     self._damage(a, j)
                 self.hp[a], self.alive[a] = 0.0, False
+                self._update_solid()
                 continue
             self._damage(a, t)
             if self.line_splash[a]:
@@ -293,6 +301,7 @@ class Battle:
         self.last_hit[unit] = self.time
         if self.hp[unit] <= 0:
             self.hp[unit], self.shield[unit], self.alive[unit] = 0.0, 0.0, False
+            self._update_solid()
 
     def _heal(self, medics: np.ndarray) -> None:
         for m in medics:
@@ -312,9 +321,7 @@ class Battle:
         move = delta * (step / np.maximum(length, 1e-9))[:, None]
         self.command[walking & (self.command == MOVE) & (length <= stride)] = IDLE
         # slide along the units already touching, instead of pressing into them
-        solid = self.alive & self.ground
-        touching = (self.edge < TOUCH) & (solid[:, None] & solid[None, :])
-        np.fill_diagonal(touching, False)
+        touching = (self.edge < TOUCH) & self.solid_pairs
         if touching.any():
             towards = np.einsum("ij,ijk->ik", touching / np.maximum(self.dist, 1e-9), self.diff)
             towards /= np.maximum(np.sqrt(np.einsum("ij,ij->i", towards, towards)), 1e-9)[:, None]
@@ -355,9 +362,7 @@ class Battle:
         if not moved and not self._overlapping:
             return
         self._measure()
-        solid = self.alive & self.ground
-        overlap = -self.edge * (solid[:, None] & solid[None, :])
-        np.fill_diagonal(overlap, 0.0)
+        overlap = -self.edge * self.solid_pairs
         self._overlapping = bool(overlap.max() > 1e-9)
         if not self._overlapping:
             return
