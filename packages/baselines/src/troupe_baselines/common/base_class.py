@@ -71,6 +71,7 @@ class MultiAgentAlgorithm:
     config_class: ClassVar[type]
     defaults: ClassVar[dict[str, Any]] = {}
     requires_common_reward: ClassVar[bool] = False
+    _resume_files: ClassVar[tuple[str, ...]] = ()  # extra files a resumable checkpoint must hold
 
     def __init__(
         self,
@@ -135,6 +136,7 @@ class MultiAgentAlgorithm:
         raise NotImplementedError
 
     def _optimizers(self) -> dict[str, th.optim.Optimizer]:
+        """Every optimiser, by the name its state is saved under."""
         raise NotImplementedError
 
     def _resume_extras(self) -> dict[str, bytes]:
@@ -142,9 +144,8 @@ class MultiAgentAlgorithm:
         return {}
 
     def _restore_extras(self, extras: dict[str, bytes]) -> None:
+        """Put back what :meth:`_resume_extras` saved."""
         return None
-
-    _resume_files: ClassVar[tuple[str, ...]] = ()
 
     # ------------------------------------------------------------------ setup
     def _adapt(self, env: Any, episode_limit: int | None, training: bool = True) -> MultiAgentEnvAdapter:
