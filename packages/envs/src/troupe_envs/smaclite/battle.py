@@ -109,6 +109,7 @@ class Battle:
         self.clearance = _cached_clearance(spec.pathable.tobytes(), spec.pathable.shape) if self.walls else None
         self.mobile = ~self.static
         self.rows = np.arange(U)
+        self.flat_rows = self.rows * U
         self.any_healer = bool(self.healer.any())
         self.any_shield = bool((self.shield_max > 0).any())
         same_team = ~self.opponent
@@ -199,7 +200,7 @@ class Battle:
         target = self.target
         has_target = alive & (target >= 0)
         t = np.where(has_target, target, 0)
-        edge_t = edge[self.rows, t]
+        edge_t = edge.take(self.flat_rows + t)
         in_range = has_target & (edge_t <= self.weapon_range)
         if self.any_healer:
             medics = np.flatnonzero(in_range & self.healer)
@@ -239,9 +240,10 @@ class Battle:
         has = target >= 0
         if has.any():
             t = np.where(has, target, 0)
+            flat = self.flat_rows + t  # (unit, its target) in the flattened pair matrices
             lapsed = ~alive[t]
-            lapsed |= (command == ATTACK_MOVE) & (dist[self.rows, t] > SIGHT_RANGE)
-            lapsed |= (command == IDLE) & (edge[self.rows, t] > self.weapon_range)  # idle units do not chase
+            lapsed |= (command == ATTACK_MOVE) & (dist.take(flat) > SIGHT_RANGE)
+            lapsed |= (command == IDLE) & (edge.take(flat) > self.weapon_range)  # idle units do not chase
             if self.any_healer:
                 lapsed |= self.healer & (self.hp[t] >= self.hp_max[t])
             lapsed &= has
@@ -261,8 +263,7 @@ class Battle:
             damaged = self.heal_pairs[rows] & (self.hp < self.hp_max)[None, :]
             candidates = np.where(self.healer[rows, None], damaged, candidates)
         d = np.where(candidates & reach & alive[None, :], dist[rows], np.inf)
-        best = d.argmin(axis=1)
-        target[rows] = np.where(d[np.arange(len(rows)), best] < np.inf, best, -1)
+        target[rows] = np.where(d.min(axis=1) < np.inf, d.argmin(axis=1), -1)
 
     def _fire(self, shooters: np.ndarray) -> None:
         for a in self.rng.permutation(shooters):
