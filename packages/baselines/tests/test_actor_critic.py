@@ -197,3 +197,13 @@ def test_resumed_training_continues_exactly(cls, tmp_path):
 def test_repr_names_the_changed_hyperparameters():
     text = repr(small(MAPPO))
     assert text.startswith("MAPPO(agents=['agent_0', 'agent_1']") and "'n_envs': 2" in text
+
+
+def test_maddpg_critics_on_joint_observations():
+    model = MADDPG(small_lbf(), seed=0, batch_size=4, critic_inputs="observations")
+    s = model.spaces
+    assert model.critic.nets[0][0].in_features == 2 * s.obs_dim + 2 * s.n_actions + 2
+    model.learn(300)
+    assert model.n_updates > 0
+    with pytest.raises(ValueError, match="'state' or 'observations'"):
+        MADDPG(small_lbf(), critic_inputs="both")

@@ -1,6 +1,7 @@
 """MADDPG (Lowe et al. 2017) for discrete actions: centralised critics, Gumbel-softmax actors.
 
-Each agent ``i`` has a critic ``Q_i(s, u_1..u_N)`` on the global state and the
+Each agent ``i`` has a critic ``Q_i(s, u_1..u_N)`` on the global state (or, with
+``critic_inputs="observations"``, every agent's observation, as the original) and the
 joint one-hot action (one shared network with the agent id by default, or one
 per agent), trained on its own reward: general-sum tasks work, and with
 ``common_reward`` every agent learns the team reward.  The actor of ``i``
@@ -44,6 +45,7 @@ class MADDPGConfig:
     standardise_rewards: bool = True
     common_reward: bool = True  # False: each agent's critic learns its own reward (general-sum)
     reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
+    critic_inputs: str = "state"  # what the critics see beside the joint action: "state" or "observations" (joint)
     actor_reg: float = 0.001
     gumbel_temperature: float = 1.0
     n_envs: int = 1
@@ -61,7 +63,10 @@ class MADDPG(OffPolicyAlgorithm):
         self.policy = AgentNetwork(
             s.obs_dim, s.n_actions, N, c.hidden_dim, c.use_rnn, c.share_parameters, c.add_agent_id
         )
-        in_dim = s.state_dim + N * s.n_actions + (N if c.share_parameters else 0)
+        if c.critic_inputs not in ("state", "observations"):
+            raise ValueError(f"critic_inputs must be 'state' or 'observations', got {c.critic_inputs!r}")
+        seen = s.state_dim if c.critic_inputs == "state" else N * s.obs_dim
+        in_dim = seen + N * s.n_actions + (N if c.share_parameters else 0)
         self.critic = CriticNetwork(in_dim, 1, N, c.hidden_dim, c.share_parameters)
         self.target_policy, self.target_critic = copy.deepcopy(self.policy), copy.deepcopy(self.critic)
         for module in self._modules().values():
@@ -105,6 +110,8 @@ class MADDPG(OffPolicyAlgorithm):
         dev, N, A = self.device, self.n_agents, self.spaces.n_actions
         obs = th.as_tensor(batch.obs, device=dev)
         states = th.as_tensor(batch.state, device=dev)
+        if c.critic_inputs == "observations":  # the original MADDPG's critic: every agent's observation
+            states = th.as_tensor(batch.obs, device=dev).flatten(-2)
         avail = th.as_tensor(batch.avail, device=dev)
         actions = th.as_tensor(batch.actions, device=dev)
         rewards = self._reward(batch.reward, batch.filled)  # [B, T, N]
