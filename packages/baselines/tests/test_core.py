@@ -327,3 +327,23 @@ def test_iql_learns_individual_rewards_and_the_mixers_refuse_them():
     for cls in (VDN, QMIX):
         with pytest.raises(ValueError, match="team reward only"):
             cls(troupe_envs.make("mpe/adversary-v0"), common_reward=False)
+
+
+def test_sb3_logger_outputs_and_stopping_on_a_reward_threshold(tmp_path):
+    import json as jsonlib
+
+    from stable_baselines3.common.callbacks import StopTrainingOnRewardThreshold
+    from stable_baselines3.common.logger import configure
+
+    from troupe_baselines.common.callbacks import EvalCallback
+
+    model = VDN(small_lbf(), seed=0, batch_size=8)
+    model.set_logger(configure(str(tmp_path), ["csv", "json"]))
+    stop = StopTrainingOnRewardThreshold(reward_threshold=-1.0)  # any evaluation beats it
+    evaluation = EvalCallback(small_lbf(), eval_freq=500, n_eval_episodes=2, callback_on_new_best=stop)
+    model.learn(50_000, callback=evaluation, log_interval=1)
+    assert model.num_timesteps < 2_000  # stopped at the first evaluation after the start
+    header = (tmp_path / "progress.csv").read_text().splitlines()[0].split(",")
+    assert {"time/fps", "time/total_timesteps", "rollout/ep_rew_mean", "eval/mean_reward"} <= set(header)
+    rows = [jsonlib.loads(line) for line in (tmp_path / "progress.json").read_text().splitlines()]
+    assert rows and all(r["time/fps"] > 0 for r in rows if "time/fps" in r)
