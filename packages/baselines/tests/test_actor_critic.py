@@ -207,3 +207,15 @@ def test_maddpg_critics_on_joint_observations():
     assert model.n_updates > 0
     with pytest.raises(ValueError, match="'state' or 'observations'"):
         MADDPG(small_lbf(), critic_inputs="both")
+
+
+def test_reward_standardisation_per_batch_as_the_papers_appendix_b():
+    model = small(COMA, standardise_rewards="batch")
+    reward = np.array([[[1.0, 0.0], [3.0, 0.0]], [[0.0, 0.0], [9.0, 9.0]]])  # [B=2, T=2, N=2]
+    filled = np.array([[True, True], [True, False]])
+    team = reward.sum(-1)[filled]  # COMA learns the team reward: 1, 3, 0
+    expected = (np.array([1.0, 3.0, 0.0]) - team.mean()) / (team.std() + 1e-10)
+    got = model._reward(reward, filled).numpy()
+    np.testing.assert_allclose(got[filled][:, 0], expected, rtol=1e-6)
+    with pytest.raises(ValueError, match="True, False or 'batch'"):
+        small(IA2C, standardise_rewards="running")

@@ -42,7 +42,7 @@ class MADDPGConfig:
     share_parameters: bool = True
     add_agent_id: bool = True
     grad_norm_clip: float = 10.0
-    standardise_rewards: bool = True
+    standardise_rewards: bool | str = True  # True: running statistics; "batch": per batch (appendix B)
     common_reward: bool = True  # False: each agent's critic learns its own reward (general-sum)
     reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
     critic_inputs: str = "state"  # what the critics see beside the joint action: "state" or "observations" (joint)

@@ -91,6 +91,10 @@ class MultiAgentAlgorithm:
         self.config = self.config_class(**{**self.defaults, **hyperparameters})
         if self.requires_common_reward and not getattr(self.config, "common_reward", True):
             raise ValueError(f"{type(self).__name__} learns from the team reward only; common_reward must be True")
+        if self.config.standardise_rewards not in (True, False, "batch"):
+            raise ValueError(
+                f"standardise_rewards must be True, False or 'batch', got {self.config.standardise_rewards!r}"
+            )
         if self.config.reward_scalarisation not in ("sum", "mean"):
             raise ValueError(f"reward_scalarisation must be 'sum' or 'mean', got {self.config.reward_scalarisation!r}")
         self.seed, self.verbose, self.device = seed, verbose, th.device(device)
@@ -168,7 +172,9 @@ class MultiAgentAlgorithm:
 
         The team reward is the sum of the agents' rewards, or their mean with
         ``reward_scalarisation="mean"`` (for envs that give every agent the whole
-        team reward, as SMAC-lite does).
+        team reward, as SMAC-lite does).  ``standardise_rewards=True`` divides by
+        running statistics (EPyMARL's); ``"batch"`` by the batch's own mean and
+        standard deviation, as the paper's appendix B (``delta = 1e-10``).
         """
         c = self.config
         if getattr(c, "common_reward", True):
@@ -178,7 +184,10 @@ class MultiAgentAlgorithm:
                 else reward.sum(-1, keepdims=True)
             )
             reward = np.repeat(team, reward.shape[-1], axis=-1)
-        if c.standardise_rewards:
+        if c.standardise_rewards == "batch":
+            values = reward[filled]
+            reward = (reward - values.mean()) / (values.std() + 1e-10)
+        elif c.standardise_rewards:
             self.reward_rms.update(reward[filled].reshape(-1))
             reward = (reward - self.reward_rms.mean) / np.sqrt(self.reward_rms.var + 1e-8)
         return th.as_tensor(reward, dtype=th.float32, device=self.device)

@@ -46,7 +46,7 @@ class OnPolicyConfig:
     td_lambda: float | None = None  # a value: TD(lambda) critic targets instead of n-step
     target_update_interval: float = 0.01
     grad_norm_clip: float = 10.0
-    standardise_rewards: bool = True
+    standardise_rewards: bool | str = True  # True: running statistics; "batch": per batch (appendix B)
     common_reward: bool = True  # False: each agent learns from its own reward
     reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
     epochs: int = 1

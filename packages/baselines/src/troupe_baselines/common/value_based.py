@@ -40,7 +40,7 @@ class ValueBasedConfig:
     evaluation_epsilon: float = 0.05  # exploration during evaluations (EPyMARL's name; see the README)
     double_q: bool = True
     grad_norm_clip: float = 10.0
-    standardise_rewards: bool = True
+    standardise_rewards: bool | str = True  # True: running statistics; "batch": per batch (appendix B)
     reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
     common_reward: bool = True  # IQL only: False trains each agent's Q on its own reward
     n_envs: int = 1
