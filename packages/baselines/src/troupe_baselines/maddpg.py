@@ -22,6 +22,7 @@ import torch as th
 from torch import nn
 from torch.nn import functional as F
 
+from troupe_baselines.common.base_class import AlgorithmConfig
 from troupe_baselines.common.distributions import categorical_actions, gumbel_softmax
 from troupe_baselines.common.networks import AgentNetwork, CriticNetwork
 from troupe_baselines.common.off_policy import OffPolicyAlgorithm
@@ -29,26 +30,17 @@ from troupe_baselines.common.on_policy import masked_logits
 
 
 @dataclasses.dataclass
-class MADDPGConfig:
+class MADDPGConfig(AlgorithmConfig):
     """Hyperparameters (EPyMARL's names and values); buffer and batch sizes count episodes."""
 
-    learning_rate: float = 5e-4
-    gamma: float = 0.99
     buffer_size: int = 50_000
     batch_size: int = 32
     target_update_interval: float = 200
     hidden_dim: int = 128
     use_rnn: bool = True
-    share_parameters: bool = True
-    add_agent_id: bool = True
-    grad_norm_clip: float = 10.0
-    standardise_rewards: bool | str = True  # True: running statistics; "batch": per batch (appendix B)
-    common_reward: bool = True  # False: each agent's critic learns its own reward (general-sum)
-    reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
     critic_inputs: str = "state"  # what the critics see beside the joint action: "state" or "observations" (joint)
     actor_reg: float = 0.001
     gumbel_temperature: float = 1.0
-    n_envs: int = 1
 
 
 class MADDPG(OffPolicyAlgorithm):

@@ -32,6 +32,23 @@ from troupe_baselines.common.save_util import ModelFileError, load_model, save_m
 Self = TypeVar("Self", bound="MultiAgentAlgorithm")
 
 
+@dataclasses.dataclass
+class AlgorithmConfig:
+    """The hyperparameters every family has (EPyMARL's names); each family's config adds its own."""
+
+    learning_rate: float = 5e-4
+    gamma: float = 0.99
+    hidden_dim: int = 64
+    use_rnn: bool = False
+    share_parameters: bool = True
+    add_agent_id: bool = True
+    grad_norm_clip: float = 10.0
+    standardise_rewards: bool | str = True  # True: running statistics; "batch": per batch (appendix B)
+    reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
+    common_reward: bool = True  # False: each agent learns from its own reward (where the algorithm allows)
+    n_envs: int = 1  # envs stepped together
+
+
 @dataclasses.dataclass(frozen=True)
 class Spaces:
     """What a model must know of its env (saved with it)."""

@@ -21,7 +21,7 @@ import torch as th
 from torch import nn
 from torch.nn import functional as F
 
-from troupe_baselines.common.base_class import Episodes, MultiAgentAlgorithm
+from troupe_baselines.common.base_class import AlgorithmConfig, Episodes, MultiAgentAlgorithm
 from troupe_baselines.common.buffers import EpisodeBatch
 from troupe_baselines.common.distributions import categorical_actions
 from troupe_baselines.common.networks import AgentNetwork, CriticNetwork
@@ -31,24 +31,16 @@ MASKED_LOGIT = -1e10
 
 
 @dataclasses.dataclass
-class OnPolicyConfig:
+class OnPolicyConfig(AlgorithmConfig):
     """Hyperparameters (EPyMARL's names); one update per collection of ``n_envs`` episodes."""
 
-    learning_rate: float = 5e-4
-    gamma: float = 0.99
     n_envs: int = 10  # EPyMARL's batch_size_run: episodes per update
     hidden_dim: int = 128
     use_rnn: bool = True
-    share_parameters: bool = True
-    add_agent_id: bool = True
     entropy_coef: float = 0.001
     q_nstep: int = 5
     td_lambda: float | None = None  # a value: TD(lambda) critic targets instead of n-step
     target_update_interval: float = 0.01
-    grad_norm_clip: float = 10.0
-    standardise_rewards: bool | str = True  # True: running statistics; "batch": per batch (appendix B)
-    common_reward: bool = True  # False: each agent learns from its own reward
-    reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
     epochs: int = 1
     eps_clip: float | None = None  # PPO's ratio clip; None: plain policy gradient
     evaluation_greedy: bool = False  # evaluations sample the policy, as EPyMARL's (True: its most likely action)

@@ -17,33 +17,23 @@ import numpy as np
 import torch as th
 from torch import nn
 
+from troupe_baselines.common.base_class import AlgorithmConfig
 from troupe_baselines.common.networks import AgentNetwork
 from troupe_baselines.common.off_policy import OffPolicyAlgorithm
 
 
 @dataclasses.dataclass
-class ValueBasedConfig:
+class ValueBasedConfig(AlgorithmConfig):
     """Hyperparameters (EPyMARL's names); buffer and batch sizes count episodes."""
 
-    learning_rate: float = 5e-4
-    gamma: float = 0.99
     buffer_size: int = 5000
     batch_size: int = 32
     target_update_interval: float = 200
-    hidden_dim: int = 64
-    use_rnn: bool = False
-    share_parameters: bool = True
-    add_agent_id: bool = True
     epsilon_start: float = 1.0
     epsilon_finish: float = 0.05
     epsilon_anneal_time: int = 50_000
     evaluation_epsilon: float = 0.05  # exploration during evaluations (EPyMARL's name; see the README)
     double_q: bool = True
-    grad_norm_clip: float = 10.0
-    standardise_rewards: bool | str = True  # True: running statistics; "batch": per batch (appendix B)
-    reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
-    common_reward: bool = True  # IQL only: False trains each agent's Q on its own reward
-    n_envs: int = 1
     mixing_embed_dim: int = 32
     hypernet_layers: int = 2
     hypernet_embed: int = 64
