@@ -22,20 +22,17 @@ import torch as th
 from torch import nn
 from torch.nn import functional as F
 
-from troupe_baselines.common.base_class import AlgorithmConfig
 from troupe_baselines.common.distributions import categorical_actions, gumbel_softmax
 from troupe_baselines.common.networks import AgentNetwork, CriticNetwork
-from troupe_baselines.common.off_policy import OffPolicyAlgorithm
+from troupe_baselines.common.off_policy import OffPolicyAlgorithm, OffPolicyConfig
 from troupe_baselines.common.on_policy import masked_logits
 
 
 @dataclasses.dataclass
-class MADDPGConfig(AlgorithmConfig):
+class MADDPGConfig(OffPolicyConfig):
     """Hyperparameters (EPyMARL's names and values); buffer and batch sizes count episodes."""
 
     buffer_size: int = 50_000
-    batch_size: int = 32
-    target_update_interval: float = 200
     hidden_dim: int = 128
     use_rnn: bool = True
     critic_inputs: str = "state"  # what the critics see beside the joint action: "state" or "observations" (joint)
@@ -67,6 +64,7 @@ class MADDPG(OffPolicyAlgorithm):
         self.critic_optimizer = th.optim.Adam(self.critic.parameters(), lr=c.learning_rate)
         self.agent_ids = th.eye(N, device=self.device)
         self.buffer = self._make_buffer()
+        self.target_cache = self._make_target_cache((N,))  # the target critics' values of the next step
 
     def _modules(self) -> dict[str, nn.Module]:
         return {
@@ -96,6 +94,12 @@ class MADDPG(OffPolicyAlgorithm):
         """The same joint action ``[B, T, N, A]`` for every agent's critic: ``[B, T, N, N*A]``."""
         return onehot.flatten(-2).unsqueeze(-2).expand(*onehot.shape[:-2], self.n_agents, -1)
 
+    def _next_q(self, obs: th.Tensor, states: th.Tensor, avail: th.Tensor) -> th.Tensor:
+        """The target critics' values ``[B, T, N]`` of the target actors' greedy next actions."""
+        next_logits = masked_logits(self.target_policy.forward_sequence(obs), avail)[:, 1:]
+        next_actions = F.one_hot(next_logits.argmax(dim=-1), self.spaces.n_actions).float()
+        return self.target_critic(self.critic_inputs(states[:, 1:], self._joint(next_actions))).squeeze(-1)
+
     def train(self) -> float:
         c = self.config
         batch = self.buffer.sample(c.batch_size, self.rng)
@@ -112,15 +116,15 @@ class MADDPG(OffPolicyAlgorithm):
         onehot = F.one_hot(actions, A).float()
 
         with th.no_grad():
-            next_logits = masked_logits(self.target_policy.forward_sequence(obs), avail)[:, 1:]
-            next_actions = F.one_hot(next_logits.argmax(dim=-1), A).float()
-            next_q = self.target_critic(self.critic_inputs(states[:, 1:], self._joint(next_actions))).squeeze(-1)
+            next_q = self._target_values(
+                batch, obs.shape[1] - 1, lambda rows: self._next_q(obs[rows], states[rows], avail[rows])
+            )
             targets = rewards + c.gamma * (1 - terminated) * next_q
         q = self.critic(self.critic_inputs(states[:, :-1], self._joint(onehot))).squeeze(-1)
         critic_loss = (((q - targets) * mask) ** 2).sum() / mask.sum()
         self._clip_and_step(self.critic_optimizer, critic_loss, c.grad_norm_clip)
 
-        raw = self.policy.forward_sequence(obs)[:, :-1]
+        raw = self.policy.forward_sequence(obs[:, :-1])  # the last observation has no action
         own = gumbel_softmax(masked_logits(raw, avail[:, :-1]), c.gumbel_temperature, hard=True)
         eye = th.eye(N, device=dev).view(N, N, 1)  # row i: agent i's own action comes from its policy
         joint = (eye * own.unsqueeze(-3) + (1 - eye) * onehot.unsqueeze(-3)).flatten(-2)

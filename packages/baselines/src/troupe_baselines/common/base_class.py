@@ -293,13 +293,13 @@ class MultiAgentAlgorithm:
                 break
             actions, hidden = self._policy_step(obs, avail, hidden, mode)
             obs, state, avail, reward, terminated, _truncated, info = env.step(actions)
-            live = np.flatnonzero(running)
+            live = slice(None) if running.all() else np.flatnonzero(running)  # a slice is the cheaper index
             ep_act[live, t], ep_rew[live, t], ep_term[live, t] = actions[live], reward[live], terminated[live]
             ep_obs[live, t + 1], ep_state[live, t + 1], ep_avail[live, t + 1] = obs[live], state[live], avail[live]
             lengths[live] = t + 1
-            for e in live:
-                if info[e]:
-                    infos[e] = info[e]
+            for e, step_info in enumerate(info):
+                if step_info and running[e]:
+                    infos[e] = step_info
         if env.running.any():
             raise RuntimeError(f"an episode ran past the episode limit of {T} steps; pass episode_limit= to the model")
         t_max = int(lengths.max())
@@ -374,8 +374,8 @@ class MultiAgentAlgorithm:
     @staticmethod
     def _clip_and_step(optimizer: th.optim.Optimizer, loss: th.Tensor, max_norm: float) -> float:
         optimizer.zero_grad()
-        loss.backward()
         params = [p for g in optimizer.param_groups for p in g["params"]]
+        loss.backward(inputs=params)  # no gradients for other networks the loss went through (MADDPG's critic)
         grad_norm = th.nn.utils.clip_grad_norm_(params, max_norm)
         optimizer.step()
         return float(grad_norm)

@@ -25,6 +25,8 @@ class EpisodeBatch:
     reward: np.ndarray  # [B, T, N] float32, each agent's own reward
     terminated: np.ndarray  # [B, T] bool
     filled: np.ndarray  # [B, T] bool
+    index: np.ndarray | None = None  # [B] the buffer slots sampled (None for collected episodes)
+    episode_ids: np.ndarray | None = None  # [B] the ids of the episodes in those slots
 
 
 def _dtype_for(lo: float, hi: float, integral: bool) -> np.dtype:
@@ -52,6 +54,8 @@ class EpisodeReplayBuffer:
         self.reward = np.zeros((capacity, T, n_agents), np.float32)
         self.terminated = np.zeros((capacity, T), bool)
         self.filled = np.zeros((capacity, T), bool)
+        self.episode_ids = np.full(capacity, -1, np.int64)  # the n-th episode ever added has id n
+        self.n_added = 0
         self.pos = 0
         self.size = 0
         self._ranges = {"obs": [0.0, 0.0, True], "state": [0.0, 0.0, True]}  # min, max, all integers so far
@@ -83,6 +87,8 @@ class EpisodeReplayBuffer:
         self.reward[i, :t] = reward
         self.terminated[i, :t] = terminated
         self.filled[i, :t] = True
+        self.episode_ids[i] = self.n_added
+        self.n_added += 1
         self.pos = (self.pos + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
@@ -112,12 +118,15 @@ class EpisodeReplayBuffer:
             reward=self.reward[idx, :t],
             terminated=self.terminated[idx, :t],
             filled=self.filled[idx, :t],
+            index=idx,
+            episode_ids=self.episode_ids[idx],
         )
 
     @property
     def nbytes(self) -> int:
         return sum(
-            getattr(self, n).nbytes for n in ("obs", "state", "avail", "actions", "reward", "terminated", "filled")
+            getattr(self, n).nbytes
+            for n in ("obs", "state", "avail", "actions", "reward", "terminated", "filled", "episode_ids")
         )
 
     def bytes_per_episode(self) -> float:

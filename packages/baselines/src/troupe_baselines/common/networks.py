@@ -82,28 +82,63 @@ class AgentNetwork(nn.Module):
         if self.add_agent_id:
             ids = np.broadcast_to(np.eye(self.n_agents, dtype=np.float32), (batch, self.n_agents, self.n_agents))
             obs = np.concatenate([obs, ids], axis=-1)
+        weights = self._numpy_weights()
         if self.share_parameters:
-            out, h = self._act_one(0, obs.reshape(batch * self.n_agents, -1), hidden.reshape(batch * self.n_agents, -1))
+            out, h = self._act_one(
+                weights[0], obs.reshape(batch * self.n_agents, -1), hidden.reshape(batch * self.n_agents, -1)
+            )
             return out.reshape(batch, self.n_agents, -1), h.reshape(batch, self.n_agents, -1)
-        outs = [self._act_one(i, obs[:, i], hidden[:, i]) for i in range(self.n_agents)]
+        outs = [self._act_one(weights[i], obs[:, i], hidden[:, i]) for i in range(self.n_agents)]
         return np.stack([o for o, _ in outs], axis=1), np.stack([h for _, h in outs], axis=1)
 
-    def _act_one(self, k: int, x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        def linear(layer: nn.Linear, v: np.ndarray) -> np.ndarray:
-            return v @ layer.weight.detach().numpy().T + layer.bias.detach().numpy()
+    def _numpy_weights(self) -> list[list[np.ndarray]]:
+        """Each copy's parameters as numpy views of their memory (transposed weights), rebuilt if it moved.
 
-        x = np.maximum(linear(self.fc1[k], x), 0.0)
+        The optimiser and ``load_state_dict`` write into the same memory, so
+        the views stay current; ``.to()`` and the like allocate anew, which
+        the data pointers show.
+        """
+        params = getattr(self, "_numpy_params", None)
+        if params is None:
+            params = self._numpy_params = list(self.parameters())
+        key = [p.data_ptr() for p in params]
+        if getattr(self, "_numpy_key", None) != key:
+            self._numpy_cache = []
+            for k in range(len(self.fc1)):
+                layers = [self.fc1[k], self.core[k], self.fc2[k]]
+                if self.use_rnn:
+                    gru = self.core[k]
+                    layers[1:2] = [(gru.weight_ih_l0, gru.bias_ih_l0), (gru.weight_hh_l0, gru.bias_hh_l0)]
+                pairs = [(m.weight, m.bias) if isinstance(m, nn.Linear) else m for m in layers]
+                self._numpy_cache.append([a for w, b in pairs for a in (w.detach().numpy().T, b.detach().numpy())])
+            self._numpy_key = key
+        return self._numpy_cache
+
+    def _act_one(self, weights: list[np.ndarray], x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x = x @ weights[0]
+        x += weights[1]
+        np.maximum(x, 0.0, out=x)
         if self.use_rnn:
-            gru, H = self.core[k], self.hidden_dim
-            gi = x @ gru.weight_ih_l0.detach().numpy().T + gru.bias_ih_l0.detach().numpy()
-            gh = h @ gru.weight_hh_l0.detach().numpy().T + gru.bias_hh_l0.detach().numpy()
-            rz = 1.0 / (1.0 + np.exp(-(gi[:, : 2 * H] + gh[:, : 2 * H])))
-            r, z = rz[:, :H], rz[:, H:]
-            n = np.tanh(gi[:, 2 * H :] + r * gh[:, 2 * H :])
-            h = (n + z * (h - n)).astype(np.float32, copy=False)
+            w_ih, b_ih, w_hh, b_hh, w_out, b_out = weights[2:]
+            H = self.hidden_dim
+            gi = x @ w_ih
+            gi += b_ih
+            gh = h @ w_hh
+            gh += b_hh
+            rz = gi[:, : 2 * H] + gh[:, : 2 * H]
+            rz = 1.0 / (1.0 + np.exp(-rz))
+            n = gh[:, 2 * H :] * rz[:, :H]
+            n += gi[:, 2 * H :]
+            np.tanh(n, out=n)
+            h = (n + rz[:, H:] * (h - n)).astype(np.float32, copy=False)
         else:
-            h = np.maximum(linear(self.core[k], x), 0.0)
-        return linear(self.fc2[k], h), h
+            w_core, b_core, w_out, b_out = weights[2:]
+            h = x @ w_core
+            h += b_core
+            np.maximum(h, 0.0, out=h)
+        out = h @ w_out
+        out += b_out
+        return out, h
 
     def forward_sequence(self, obs: th.Tensor) -> th.Tensor:
         """Q-values for whole episodes ``[batch, time, n_agents, obs_dim]`` from a zero state.

@@ -3,28 +3,45 @@
 As EPyMARL's episode runner: every collection runs one episode per env, stores
 them whole, and once the buffer holds ``batch_size`` episodes trains once on a
 sampled batch.  Subclasses (the value-based learners, MADDPG) define the
-networks, ``_policy_step`` and ``train``.  Checkpoints carry the buffer, so a
-resumed run continues exactly.
+networks, ``_policy_step`` and ``train``; ``_target_values`` gives them the
+target networks' outputs for a batch through a :class:`TargetCache` when
+target updates are hard copies.  Checkpoints carry the buffer and the cache,
+so a resumed run continues exactly.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
+from collections.abc import Callable, Mapping
 from typing import ClassVar
 
 import numpy as np
+import torch as th
 
-from troupe_baselines.common.base_class import Episodes, MultiAgentAlgorithm, buffer_bytes
-from troupe_baselines.common.buffers import EpisodeReplayBuffer
+from troupe_baselines.common.base_class import AlgorithmConfig, Episodes, MultiAgentAlgorithm, buffer_bytes
+from troupe_baselines.common.buffers import EpisodeBatch, EpisodeReplayBuffer
+from troupe_baselines.common.target_cache import TargetCache
 
-BUFFER_ARRAYS = ("obs", "state", "avail", "actions", "reward", "terminated", "filled")
+BUFFER_ARRAYS = ("obs", "state", "avail", "actions", "reward", "terminated", "filled", "episode_ids")
+
+
+@dataclasses.dataclass
+class OffPolicyConfig(AlgorithmConfig):
+    """Replay and target-network hyperparameters (EPyMARL's names); buffer and batch sizes count episodes."""
+
+    buffer_size: int = 5000
+    batch_size: int = 32
+    target_update_interval: float = 200  # > 1: hard copy every that many updates; <= 1: Polyak tau
+    target_cache_mib: float = 256.0  # memory for reusing target values between hard updates (0: off)
 
 
 class OffPolicyAlgorithm(MultiAgentAlgorithm):
-    """Base class of the replay-buffer algorithms; ``config`` needs ``buffer_size`` and ``batch_size``."""
+    """Base class of the replay-buffer algorithms."""
 
-    _resume_files: ClassVar[tuple[str, ...]] = ("buffer.npz", "buffer.json")
+    config_class = OffPolicyConfig
+    _resume_files: ClassVar[tuple[str, ...]] = ("buffer.npz", "buffer.json", "target_cache.npz")
 
     def _make_buffer(self) -> EpisodeReplayBuffer:
         s = self.spaces
@@ -43,17 +60,58 @@ class OffPolicyAlgorithm(MultiAgentAlgorithm):
         """One update on a batch sampled from the buffer; returns the loss."""
         raise NotImplementedError
 
+    # ------------------------------------------------------ target values
+    @property
+    def _target_version(self) -> int:
+        """How many hard target copies have happened (the target networks change with it)."""
+        return self.n_updates // int(self.config.target_update_interval)
+
+    def _make_target_cache(self, shape: tuple[int, ...]) -> TargetCache | None:
+        """A cache of per-step target values of ``shape``, when target updates are hard copies."""
+        c = self.config
+        if c.target_update_interval <= 1 or c.target_cache_mib <= 0:
+            return None
+        cache = TargetCache(c.buffer_size, self.spaces.episode_limit, shape, c.target_cache_mib * 2**20)
+        return cache if cache.enabled else None
+
+    def _target_values(
+        self, batch: EpisodeBatch, steps: int, compute: Callable[[np.ndarray | slice], th.Tensor]
+    ) -> th.Tensor:
+        """``compute(rows)``: the target networks' values ``[rows, steps, ...]`` for rows of ``batch``, cached."""
+        cache = getattr(self, "target_cache", None)
+        if cache is None:
+            return compute(slice(None))
+        values = cache.fetch(batch.index, batch.episode_ids, self._target_version, steps, compute)
+        return values.to(self.device)
+
+    def set_parameters(self, parameters: Mapping[str, Mapping[str, th.Tensor]], exact_match: bool = True) -> None:
+        super().set_parameters(parameters, exact_match)
+        if getattr(self, "target_cache", None) is not None:
+            self.target_cache.clear()  # the target networks may have changed
+
+    def _log_extra(self) -> None:
+        if getattr(self, "target_cache", None) is not None:
+            self.logger.record("train/target_cache_hit_rate", self.target_cache.hit_rate)
+
+    # ------------------------------------------------------------ resuming
     def _resume_extras(self) -> dict[str, bytes]:
         b = self.buffer
-        state = {"pos": b.pos, "size": b.size, "ranges": b._ranges}
-        return {
+        state = {"pos": b.pos, "size": b.size, "ranges": b._ranges, "n_added": b.n_added}
+        extras = {
             "buffer.npz": buffer_bytes({n: getattr(b, n) for n in BUFFER_ARRAYS}),
             "buffer.json": json.dumps(state).encode(),
+            "target_cache.npz": b"",
         }
+        if getattr(self, "target_cache", None) is not None:
+            extras["target_cache.npz"] = self.target_cache.state_bytes(self._target_version)
+        return extras
 
     def _restore_extras(self, extras: dict[str, bytes]) -> None:
         state = json.loads(extras["buffer.json"])
         with np.load(io.BytesIO(extras["buffer.npz"]), allow_pickle=False) as arrays:
             for name in BUFFER_ARRAYS:
                 setattr(self.buffer, name, arrays[name].copy())
-        self.buffer.pos, self.buffer.size, self.buffer._ranges = state["pos"], state["size"], state["ranges"]
+        b = self.buffer
+        b.pos, b.size, b._ranges, b.n_added = state["pos"], state["size"], state["ranges"], state["n_added"]
+        if getattr(self, "target_cache", None) is not None and extras["target_cache.npz"]:
+            self.target_cache.load_state_bytes(extras["target_cache.npz"])

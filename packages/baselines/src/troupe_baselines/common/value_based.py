@@ -17,18 +17,14 @@ import numpy as np
 import torch as th
 from torch import nn
 
-from troupe_baselines.common.base_class import AlgorithmConfig
 from troupe_baselines.common.networks import AgentNetwork
-from troupe_baselines.common.off_policy import OffPolicyAlgorithm
+from troupe_baselines.common.off_policy import OffPolicyAlgorithm, OffPolicyConfig
 
 
 @dataclasses.dataclass
-class ValueBasedConfig(AlgorithmConfig):
+class ValueBasedConfig(OffPolicyConfig):
     """Hyperparameters (EPyMARL's names); buffer and batch sizes count episodes."""
 
-    buffer_size: int = 5000
-    batch_size: int = 32
-    target_update_interval: float = 200
     epsilon_start: float = 1.0
     epsilon_finish: float = 0.05
     epsilon_anneal_time: int = 50_000
@@ -61,6 +57,7 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
         params = list(self.policy.parameters()) + (list(self.mixer.parameters()) if self.mixer is not None else [])
         self.optimizer = th.optim.Adam(params, lr=c.learning_rate)
         self.buffer = self._make_buffer()
+        self.target_cache = self._make_target_cache((n, s.n_actions))  # the target network's Q-values
 
     def make_mixer(self, n_agents: int, state_dim: int) -> nn.Module | None:
         """The value mixer (``None``: independent learners)."""
@@ -99,6 +96,7 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
         return np.where(explore, keys.argmax(axis=-1), greedy)
 
     def _log_extra(self) -> None:
+        super()._log_extra()
         self.logger.record("rollout/exploration_rate", self.epsilon)
 
     # -------------------------------------------------------------- learning
@@ -120,7 +118,9 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
         q = self.policy.forward_sequence(obs)  # [B, T+1, N, A]
         chosen = q[:, :-1].gather(-1, actions.unsqueeze(-1)).squeeze(-1)  # [B, T, N]
         with th.no_grad():
-            target_q = self.target_policy.forward_sequence(obs)[:, 1:]
+            target_q = self._target_values(
+                batch, q.shape[1] - 1, lambda rows: self.target_policy.forward_sequence(obs[rows])[:, 1:]
+            )
             next_avail = avail[:, 1:]
             if c.double_q:
                 best = q.detach()[:, 1:].masked_fill(~next_avail, -1e9).argmax(dim=-1, keepdim=True)
