@@ -5,7 +5,8 @@ except QMIX's agents, MLP there) on LBF
 8x8-2p-3f with one torch thread, learning included, and prints steps/s, the
 ratio to EPyMARL's figure measured on this kind of machine
 (``shared/reference/algorithms.md``) and the replay buffer's memory per
-episode relative to a float32 buffer.
+episode relative to a float32 buffer (and, separately, the target-value cache's:
+``common/target_cache.py``, its memory at full occupancy).
 
     python benchmarks/training_speed.py [--steps 30000] [--algos iql vdn qmix ia2c ...]
 """
@@ -43,8 +44,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--algos", nargs="+", default=list(ALGORITHMS))
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    print("| algorithm | steps | ours steps/s | EPyMARL steps/s | ours/EPyMARL | buffer bytes/episode (vs float32) |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| algorithm | steps | ours steps/s | EPyMARL steps/s | ours/EPyMARL | buffer bytes/episode (vs float32) "
+        "| target cache bytes/episode (hit rate) |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for name in args.algos:
         model = ALGORITHMS[name](lambda: troupe_envs.make(args.task), seed=0, **EPYMARL_CONFIG.get(name, {}))
         start = time.perf_counter()
@@ -52,11 +56,14 @@ def main(argv: list[str] | None = None) -> None:
         sps = model.num_timesteps / (time.perf_counter() - start)
         ref = EPYMARL_STEPS_PER_SECOND.get(name)
         ratio = f"{sps / ref:.1f}x" if ref and args.task == "lbf/8x8-2p-3f-v0" else "-"
-        memory = "- (on-policy)"
+        memory = cache = "- (on-policy)"
         buf = getattr(model, "buffer", None)
         if buf is not None:
             memory = f"{buf.bytes_per_episode():,.0f} ({buf.bytes_per_episode() / buf.float32_bytes_per_episode():.0%})"
-        print(f"| {name} | {model.num_timesteps} | {sps:,.0f} | {ref or '-'} | {ratio} | {memory} |", flush=True)
+            tc = getattr(model, "target_cache", None)
+            cache = "- (off)" if tc is None else f"{tc.values.nbytes / buf.capacity:,.0f} ({tc.hit_rate:.0%})"
+        row = f"| {name} | {model.num_timesteps} | {sps:,.0f} | {ref or '-'} | {ratio} | {memory} | {cache} |"
+        print(row, flush=True)
 
 
 if __name__ == "__main__":

@@ -255,13 +255,13 @@ def test_eval_callback_writes_sb3_evaluations(tmp_path):
     assert (tmp_path / "best_model.zip").exists()
 
 
-@pytest.mark.parametrize("share", [True, False])
+@pytest.mark.parametrize("share, agent_id", [(True, True), (True, False), (False, False)])
 @pytest.mark.parametrize("use_rnn", [True, False])
-def test_whole_episode_unroll_equals_stepping(share, use_rnn):
+def test_whole_episode_unroll_equals_stepping(share, agent_id, use_rnn):
     from troupe_baselines.common.networks import AgentNetwork
 
     th.manual_seed(0)
-    net = AgentNetwork(5, 4, 3, 16, use_rnn=use_rnn, share_parameters=share)
+    net = AgentNetwork(5, 4, 3, 16, use_rnn=use_rnn, share_parameters=share, add_agent_id=agent_id)
     obs = th.randn(2, 7, 3, 5)
     hidden, steps = None, []
     for t in range(7):
@@ -274,6 +274,13 @@ def test_whole_episode_unroll_equals_stepping(share, use_rnn):
         q, hidden = net.act(obs[:, t].numpy(), hidden)
         acted.append(q)
     np.testing.assert_allclose(np.stack(acted, axis=1), th.stack(steps, dim=1).detach().numpy(), rtol=1e-5, atol=1e-6)
+    # parameters changed in place (an optimiser step) or loaded: acting sees the new values
+    with th.no_grad():
+        for p in net.parameters():
+            p.mul_(0.5)
+    np.testing.assert_allclose(net.act(obs[:, 0].numpy())[0], net(obs[:, 0])[0].detach().numpy(), rtol=1e-5, atol=1e-6)
+    net.load_state_dict(AgentNetwork(5, 4, 3, 16, use_rnn, share, agent_id).state_dict())
+    np.testing.assert_allclose(net.act(obs[:, 0].numpy())[0], net(obs[:, 0])[0].detach().numpy(), rtol=1e-5, atol=1e-6)
 
 
 def test_importing_troupe_baselines_does_not_import_troupe_envs():

@@ -79,16 +79,18 @@ class AgentNetwork(nn.Module):
         batch = obs.shape[0]
         if hidden is None:
             hidden = np.zeros((batch, self.n_agents, self.hidden_dim), np.float32)
-        if self.add_agent_id:
-            ids = np.broadcast_to(np.eye(self.n_agents, dtype=np.float32), (batch, self.n_agents, self.n_agents))
-            obs = np.concatenate([obs, ids], axis=-1)
         weights = self._numpy_weights()
         if self.share_parameters:
-            out, h = self._act_one(
-                weights[0], obs.reshape(batch * self.n_agents, -1), hidden.reshape(batch * self.n_agents, -1)
-            )
+            w1, b1 = weights[0][:2]
+            rows = batch * self.n_agents
+            x = obs.reshape(rows, -1) @ w1[: obs.shape[-1]]
+            if self.add_agent_id:  # the one-hot id's share of the first layer: one weight row per agent
+                b1 = w1[obs.shape[-1] :] + b1
+            x = x.reshape(batch, self.n_agents, -1)
+            x += b1
+            out, h = self._act_rest(weights[0], x.reshape(rows, -1), hidden.reshape(rows, -1))
             return out.reshape(batch, self.n_agents, -1), h.reshape(batch, self.n_agents, -1)
-        outs = [self._act_one(weights[i], obs[:, i], hidden[:, i]) for i in range(self.n_agents)]
+        outs = [self._act_rest(w, obs[:, i] @ w[0] + w[1], hidden[:, i]) for i, w in enumerate(weights)]
         return np.stack([o for o, _ in outs], axis=1), np.stack([h for _, h in outs], axis=1)
 
     def _numpy_weights(self) -> list[list[np.ndarray]]:
@@ -114,9 +116,8 @@ class AgentNetwork(nn.Module):
             self._numpy_key = key
         return self._numpy_cache
 
-    def _act_one(self, weights: list[np.ndarray], x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        x = x @ weights[0]
-        x += weights[1]
+    def _act_rest(self, weights: list[np.ndarray], x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Everything after the first layer's affine map ``x``: ReLU, core, output layer."""
         np.maximum(x, 0.0, out=x)
         if self.use_rnn:
             w_ih, b_ih, w_hh, b_hh, w_out, b_out = weights[2:]
