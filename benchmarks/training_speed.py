@@ -8,7 +8,11 @@ ratio to EPyMARL's figure measured on this kind of machine
 episode relative to a float32 buffer (and, separately, the target-value cache's:
 ``common/target_cache.py``, its memory at full occupancy).
 
-    python benchmarks/training_speed.py [--steps 30000] [--algos iql vdn qmix ia2c ...]
+    python benchmarks/training_speed.py [--steps 30000] [--repeats 3] [--algos iql vdn qmix ia2c ...]
+
+With ``--repeats`` each algorithm trains that many times from scratch and the
+median steps/s is reported (a shared 2-core machine varies by about 10 % from
+run to run).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from __future__ import annotations
 import argparse
 import time
 
+import numpy as np
 import torch
 
 import troupe_envs
@@ -42,6 +47,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--steps", type=int, default=30_000)
     parser.add_argument("--task", default="lbf/8x8-2p-3f-v0")
     parser.add_argument("--algos", nargs="+", default=list(ALGORITHMS))
+    parser.add_argument("--repeats", type=int, default=1, help="runs per algorithm; the median is reported")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     print(
@@ -50,10 +56,13 @@ def main(argv: list[str] | None = None) -> None:
     )
     print("|---|---|---|---|---|---|---|")
     for name in args.algos:
-        model = ALGORITHMS[name](lambda: troupe_envs.make(args.task), seed=0, **EPYMARL_CONFIG.get(name, {}))
-        start = time.perf_counter()
-        model.learn(args.steps)
-        sps = model.num_timesteps / (time.perf_counter() - start)
+        speeds = []
+        for _ in range(args.repeats):
+            model = ALGORITHMS[name](lambda: troupe_envs.make(args.task), seed=0, **EPYMARL_CONFIG.get(name, {}))
+            start = time.perf_counter()
+            model.learn(args.steps)
+            speeds.append(model.num_timesteps / (time.perf_counter() - start))
+        sps = float(np.median(speeds))
         ref = EPYMARL_STEPS_PER_SECOND.get(name)
         ratio = f"{sps / ref:.1f}x" if ref and args.task == "lbf/8x8-2p-3f-v0" else "-"
         memory = cache = "- (on-policy)"

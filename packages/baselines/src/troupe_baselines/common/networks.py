@@ -155,14 +155,12 @@ class AgentNetwork(nn.Module):
 
     def _sequence(self, k: int, obs: th.Tensor) -> th.Tensor:
         batch, steps, agents = obs.shape[:3]
-        x = F.relu(self.fc1[k](obs))
-        if self.use_rnn:
-            seq = x.permute(1, 0, 2, 3).reshape(steps, batch * agents, -1)
-            out, _ = self.core[k](seq)
-            h = out.view(steps, batch, agents, -1).permute(1, 0, 2, 3)
-        else:
-            h = F.relu(self.core[k](x))
-        return self.fc2[k](h)
+        if not self.use_rnn:
+            return self.fc2[k](F.relu(self.core[k](F.relu(self.fc1[k](obs)))))
+        # time-major from the start: the (narrow) observations are reordered, not the wide hidden layers
+        x = F.relu(self.fc1[k](obs.transpose(0, 1).reshape(steps, batch * agents, -1)))
+        out, _ = self.core[k](x)
+        return self.fc2[k](out).view(steps, batch, agents, -1).transpose(0, 1)
 
 
 class VDNMixer(nn.Module):
