@@ -354,3 +354,23 @@ def test_sb3_logger_outputs_and_stopping_on_a_reward_threshold(tmp_path):
     assert {"time/fps", "time/total_timesteps", "rollout/ep_rew_mean", "eval/mean_reward"} <= set(header)
     rows = [jsonlib.loads(line) for line in (tmp_path / "progress.json").read_text().splitlines()]
     assert rows and all(r["time/fps"] > 0 for r in rows if "time/fps" in r)
+
+
+def test_collection_runs_numpy_blas_on_one_thread():
+    from stable_baselines3.common.callbacks import BaseCallback
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    def blas_threads():
+        return {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+
+    class Probe(BaseCallback):
+        seen: set = set()  # noqa: RUF012
+
+        def _on_step(self):
+            Probe.seen |= blas_threads()
+            return True
+
+    with threadpool_limits(limits=2, user_api="blas"):
+        VDN(small_lbf(), seed=0, batch_size=4).learn(100, callback=Probe())
+        assert Probe.seen == {1}  # inside learn: one thread (a busy second core would stall every step)
+        assert blas_threads() == {2}  # restored afterwards

@@ -23,6 +23,7 @@ import torch as th
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import Logger, make_output_format
 from stable_baselines3.common.running_mean_std import RunningMeanStd
+from threadpoolctl import threadpool_limits
 from torch import nn
 
 from troupe_baselines.common.buffers import EpisodeBatch
@@ -341,27 +342,28 @@ class MultiAgentAlgorithm:
             bar = tqdm(total=target, initial=self.num_timesteps, unit="step", desc=self.name)
         start, start_steps = time.perf_counter(), self.num_timesteps
         collections = 0
-        while self.num_timesteps < target:
-            episodes = self._learn_step()
-            steps = int(episodes.lengths.sum())
-            self.num_timesteps += steps
-            self.n_episodes += len(episodes.lengths)
-            self.ep_returns.extend(episodes.returns.tolist())
-            collections += 1
-            if bar is not None:
-                bar.update(steps)
-            if callback is not None:
-                callback.update_locals(locals())
-                if not callback.on_step():
-                    break
-            if log_interval and collections % log_interval == 0:
-                elapsed = max(time.perf_counter() - start, 1e-9)
-                self.logger.record("time/total_timesteps", self.num_timesteps)
-                self.logger.record("time/fps", int((self.num_timesteps - start_steps) / elapsed))
-                self.logger.record("rollout/ep_rew_mean", float(np.mean(self.ep_returns)))
-                self.logger.record("train/n_updates", self.n_updates)
-                self._log_extra()
-                self.logger.dump(self.num_timesteps)
+        with single_threaded_blas():
+            while self.num_timesteps < target:
+                episodes = self._learn_step()
+                steps = int(episodes.lengths.sum())
+                self.num_timesteps += steps
+                self.n_episodes += len(episodes.lengths)
+                self.ep_returns.extend(episodes.returns.tolist())
+                collections += 1
+                if bar is not None:
+                    bar.update(steps)
+                if callback is not None:
+                    callback.update_locals(locals())
+                    if not callback.on_step():
+                        break
+                if log_interval and collections % log_interval == 0:
+                    elapsed = max(time.perf_counter() - start, 1e-9)
+                    self.logger.record("time/total_timesteps", self.num_timesteps)
+                    self.logger.record("time/fps", int((self.num_timesteps - start_steps) / elapsed))
+                    self.logger.record("rollout/ep_rew_mean", float(np.mean(self.ep_returns)))
+                    self.logger.record("train/n_updates", self.n_updates)
+                    self._log_extra()
+                    self.logger.dump(self.num_timesteps)
         if bar is not None:
             bar.close()
         if callback is not None:
@@ -404,11 +406,12 @@ class MultiAgentAlgorithm:
         adapter = self._adapt(env, episode_limit or self.spaces.episode_limit, training=False)
         returns: list[float] = []
         wins: list[bool] = []
-        while len(returns) < n_episodes:
-            episodes = self._collect("evaluate", adapter, seed=seed)
-            seed = None
-            returns.extend(episodes.returns.tolist())
-            wins.extend(info["battle_won"] for info in episodes.infos if "battle_won" in info)
+        with single_threaded_blas():
+            while len(returns) < n_episodes:
+                episodes = self._collect("evaluate", adapter, seed=seed)
+                seed = None
+                returns.extend(episodes.returns.tolist())
+                wins.extend(info["battle_won"] for info in episodes.infos if "battle_won" in info)
         returns = returns[:n_episodes]
         out: dict[str, Any] = {
             "mean_return": float(np.mean(returns)),
@@ -559,6 +562,17 @@ class MultiAgentAlgorithm:
         defaults = {**dataclasses.asdict(self.config_class()), **self.defaults}
         changed = {k: v for k, v in dataclasses.asdict(self.config).items() if v != defaults[k]}
         return f"{type(self).__name__}(agents={list(self.spaces.agents)}, steps={self.num_timesteps}, {changed})"
+
+
+def single_threaded_blas() -> threadpool_limits:
+    """numpy's BLAS on one thread while collecting (acting runs the agent network in numpy).
+
+    The matrices of one collection step are small; a second BLAS thread gains
+    nothing on them, and when the other core is busy (another run, the envs)
+    waiting for it stalls every step by up to milliseconds (IA2C on MPE ran 3x
+    slower beside a second training run).  Torch's own threads are not touched.
+    """
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def buffer_bytes(arrays: dict[str, np.ndarray]) -> bytes:
