@@ -41,6 +41,7 @@ class OffPolicyAlgorithm(MultiAgentAlgorithm):
     """Base class of the replay-buffer algorithms."""
 
     config_class = OffPolicyConfig
+    target_cache: TargetCache | None = None  # set by ``_build`` through ``_make_target_cache``
     _resume_files: ClassVar[tuple[str, ...]] = ("buffer.npz", "buffer.json", "target_cache.npz")
 
     def _make_buffer(self) -> EpisodeReplayBuffer:
@@ -78,19 +79,18 @@ class OffPolicyAlgorithm(MultiAgentAlgorithm):
         self, batch: EpisodeBatch, steps: int, compute: Callable[[np.ndarray | slice], th.Tensor]
     ) -> th.Tensor:
         """``compute(rows)``: the target networks' values ``[rows, steps, ...]`` for rows of ``batch``, cached."""
-        cache = getattr(self, "target_cache", None)
-        if cache is None:
+        if self.target_cache is None:
             return compute(slice(None))
-        values = cache.fetch(batch.index, batch.episode_ids, self._target_version, steps, compute)
+        values = self.target_cache.fetch(batch.index, batch.episode_ids, self._target_version, steps, compute)
         return values.to(self.device)
 
     def set_parameters(self, parameters: Mapping[str, Mapping[str, th.Tensor]], exact_match: bool = True) -> None:
         super().set_parameters(parameters, exact_match)
-        if getattr(self, "target_cache", None) is not None:
+        if self.target_cache is not None:
             self.target_cache.clear()  # the target networks may have changed
 
     def _log_extra(self) -> None:
-        if getattr(self, "target_cache", None) is not None:
+        if self.target_cache is not None:
             self.logger.record("train/target_cache_hit_rate", self.target_cache.hit_rate)
 
     # ------------------------------------------------------------ resuming
@@ -102,7 +102,7 @@ class OffPolicyAlgorithm(MultiAgentAlgorithm):
             "buffer.json": json.dumps(state).encode(),
             "target_cache.npz": b"",
         }
-        if getattr(self, "target_cache", None) is not None:
+        if self.target_cache is not None:
             extras["target_cache.npz"] = self.target_cache.state_bytes(self._target_version)
         return extras
 
@@ -113,5 +113,5 @@ class OffPolicyAlgorithm(MultiAgentAlgorithm):
                 setattr(self.buffer, name, arrays[name].copy())
         b = self.buffer
         b.pos, b.size, b._ranges, b.n_added = state["pos"], state["size"], state["ranges"], state["n_added"]
-        if getattr(self, "target_cache", None) is not None and extras["target_cache.npz"]:
+        if self.target_cache is not None and extras["target_cache.npz"]:
             self.target_cache.load_state_bytes(extras["target_cache.npz"])
