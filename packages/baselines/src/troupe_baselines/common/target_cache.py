@@ -4,7 +4,7 @@ With hard target updates (``target_update_interval > 1``) the target networks
 are fixed for that many updates, and the sampler draws many of the buffer's
 episodes more than once in that time: early in training, while the buffer
 holds a few hundred episodes, almost every episode of a batch was already in
-an earlier one; with EPyMARL's 5000 episodes and 200 updates of 32, about 40 %.
+an earlier one; with EPyMARL's 5000 episodes and 200 updates of 32, about 45 % (measured).
 Their target values are then a lookup instead of a recurrent forward pass.
 
 The cache is direct-mapped: buffer slot ``i`` lives in cache slot
