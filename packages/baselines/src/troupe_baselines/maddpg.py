@@ -105,9 +105,10 @@ class MADDPG(OffPolicyAlgorithm):
         batch = self.buffer.sample(c.batch_size, self.rng)
         dev, N, A = self.device, self.n_agents, self.spaces.n_actions
         obs = th.as_tensor(batch.obs, device=dev)
-        states = th.as_tensor(batch.state, device=dev)
         if c.critic_inputs == "observations":  # the original MADDPG's critic: every agent's observation
-            states = th.as_tensor(batch.obs, device=dev).flatten(-2)
+            states = obs.flatten(-2)
+        else:
+            states = th.as_tensor(batch.state, device=dev)
         avail = th.as_tensor(batch.avail, device=dev)
         actions = th.as_tensor(batch.actions, device=dev)
         rewards = self._reward(batch.reward, batch.filled)  # [B, T, N]

@@ -107,7 +107,7 @@ class MultiAgentAlgorithm:
         if unknown:
             raise TypeError(f"{type(self).__name__}: unknown hyperparameter(s) {unknown}; they are {sorted(names)}")
         self.config = self.config_class(**{**self.defaults, **hyperparameters})
-        if self.requires_common_reward and not getattr(self.config, "common_reward", True):
+        if self.requires_common_reward and not self.config.common_reward:
             raise ValueError(f"{type(self).__name__} learns from the team reward only; common_reward must be True")
         if self.config.standardise_rewards not in (True, False, "batch"):
             raise ValueError(
@@ -195,7 +195,7 @@ class MultiAgentAlgorithm:
         standard deviation, as the paper's appendix B (``delta = 1e-10``).
         """
         c = self.config
-        if getattr(c, "common_reward", True):
+        if c.common_reward:
             team = (
                 reward.mean(axis=-1, keepdims=True)
                 if c.reward_scalarisation == "mean"
@@ -259,7 +259,7 @@ class MultiAgentAlgorithm:
         hidden = None if state is None else np.asarray(state, dtype=np.float32).reshape(1, self.n_agents, -1)
         actions, hidden = self._policy_step(obs, avail, hidden, "greedy" if deterministic else "explore")
         out = {agent: int(actions[0, i]) for i, agent in enumerate(s.agents) if agent in observation}
-        return out, (np.array(hidden[0]) if getattr(self.config, "use_rnn", False) else None)
+        return out, (np.array(hidden[0]) if self.config.use_rnn else None)
 
     @property
     def evaluation_deterministic(self) -> bool:

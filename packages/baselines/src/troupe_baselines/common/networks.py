@@ -39,6 +39,10 @@ class AgentNetwork(nn.Module):
         )
         self.fc2 = nn.ModuleList(nn.Linear(hidden_dim, n_actions) for _ in range(copies))
         self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
+        # numpy views of the parameters for `act`, keyed by where their memory is (see `_numpy_weights`)
+        self._numpy_params = list(self.parameters())
+        self._numpy_key: list[int] | None = None
+        self._numpy_cache: list[list[np.ndarray]] = []
 
     def initial_state(self, batch: int) -> th.Tensor:
         return th.zeros(batch, self.n_agents, self.hidden_dim, device=self.agent_ids.device)
@@ -100,11 +104,8 @@ class AgentNetwork(nn.Module):
         the views stay current; ``.to()`` and the like allocate anew, which
         the data pointers show.
         """
-        params = getattr(self, "_numpy_params", None)
-        if params is None:
-            params = self._numpy_params = list(self.parameters())
-        key = [p.data_ptr() for p in params]
-        if getattr(self, "_numpy_key", None) != key:
+        key = [p.data_ptr() for p in self._numpy_params]
+        if self._numpy_key != key:
             self._numpy_cache = []
             for k in range(len(self.fc1)):
                 layers = [self.fc1[k], self.core[k], self.fc2[k]]

@@ -97,14 +97,12 @@ class OffPolicyAlgorithm(MultiAgentAlgorithm):
     def _resume_extras(self) -> dict[str, bytes]:
         b = self.buffer
         state = {"pos": b.pos, "size": b.size, "ranges": b._ranges, "n_added": b.n_added}
-        extras = {
+        cache = self.target_cache
+        return {
             "buffer.npz": buffer_bytes({n: getattr(b, n) for n in BUFFER_ARRAYS}),
             "buffer.json": json.dumps(state).encode(),
-            "target_cache.npz": b"",
+            "target_cache.npz": b"" if cache is None else cache.state_bytes(self._target_version),
         }
-        if self.target_cache is not None:
-            extras["target_cache.npz"] = self.target_cache.state_bytes(self._target_version)
-        return extras
 
     def _restore_extras(self, extras: dict[str, bytes]) -> None:
         state = json.loads(extras["buffer.json"])
