@@ -12,7 +12,6 @@ return (the paper's metric) beside the paper's Table 3 value where it has one.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
@@ -20,6 +19,7 @@ import torch
 
 import troupe_envs
 from troupe_baselines import ALGORITHMS
+from troupe_baselines.cli import parse_value
 from troupe_baselines.common.callbacks import EvalCallback
 
 # Table 3 of Papoudakis et al.: maximum returns (mean, std over ten seeds) for the tasks our issues target
@@ -70,10 +70,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.steps is None:
         args.steps = 20_000_000 if args.algo in ON_POLICY else 2_000_000
     torch.set_num_threads(1)
-    hyper = {
-        k: json.loads(v) if v[:1].isdigit() or v in ("true", "false") else v
-        for k, _, v in (s.partition("=") for s in args.set)
-    }
+    hyper = {k: parse_value(v) for k, _, v in (s.partition("=") for s in args.set)}
     print(f"{args.algo} on {args.task}, {args.steps} steps, hyperparameters {hyper or 'default'}\n")
     print("| seed | final return | max return (step) | wall s |\n|---|---|---|---|")
     maxima = []

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from troupe_baselines.cli import eval_main, train_main
+from troupe_baselines.cli import eval_main, parse_value, train_main
 
 SMALL = ["--env", "lbf/8x8-2p-3f-v0", "--no-progress", "--eval-episodes", "5", "--set", "batch_size=8"]
 
@@ -63,6 +63,20 @@ def test_bad_arguments_are_explained(tmp_path):
         train_main(["--algo", "qmix", "--env", "lbf/nope-v0", "--out", str(tmp_path)])
     with pytest.raises(SystemExit, match="not a run folder"):
         train_main(["--resume", str(tmp_path)])
+
+
+def test_set_values_are_parsed():
+    assert [parse_value(v) for v in ("false", "False", "true", "True", "None", "null", "64", "0.01", "batch")] == [
+        False,
+        False,
+        True,
+        True,
+        None,
+        None,
+        64,
+        0.01,
+        "batch",
+    ]
 
 
 def test_yaml_config(tmp_path):

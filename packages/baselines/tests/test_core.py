@@ -203,6 +203,34 @@ def test_damaged_and_mismatched_files_are_explained(tmp_path):
         VDN(small_lbf(), lr=1e-3)
 
 
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [("use_rnn", "False"), ("use_rnn", 0), ("batch_size", 8.5), ("batch_size", True), ("learning_rate", "1e-3")],
+)
+def test_hyperparameters_of_the_wrong_type_are_refused(name, value):
+    with pytest.raises(TypeError, match=rf"Config\.{name} must be"):
+        VDN(small_lbf(), **{name: value})
+
+
+def test_hyperparameters_of_the_right_type_pass():
+    model = VDN(small_lbf(), use_rnn=False, batch_size=np.int64(8), learning_rate=1, target_update_interval=0.01)
+    assert model.config.batch_size == 8 and model.config.learning_rate == 1
+
+
+def test_train_every_spaces_the_updates():
+    def updates(train_every):
+        model = VDN(small_lbf(), seed=0, batch_size=4, buffer_size=50, train_every=train_every)
+        model.learn(40 * 25)  # 40 episodes of at most 25 steps
+        return model.n_episodes, model.n_updates
+
+    episodes, every_one = updates(1)
+    assert every_one == episodes - 3  # one per episode once 4 are stored
+    episodes, every_five = updates(5)
+    assert every_five == len([k for k in range(4, episodes + 1) if k % 5 == 0])
+    with pytest.raises(ValueError, match="train_every counts episodes"):
+        VDN(small_lbf(), train_every=0)
+
+
 # ------------------------------------------------------------ determinism
 def test_same_seed_same_training():
     def run(seed):

@@ -51,7 +51,11 @@ def make_env_factory(spec: str, env_kwargs: dict[str, Any] | None = None, render
     return lambda: troupe_envs.make(spec, render_mode=render_mode, **kwargs)
 
 
-def _parse_value(text: str) -> Any:
+def parse_value(text: str) -> Any:
+    """A ``--set`` value: JSON (numbers, true/false, null, lists), Python's True/False/None, else the string."""
+    python = {"True": True, "False": False, "None": None}
+    if text in python:
+        return python[text]
     try:
         return json.loads(text)
     except json.JSONDecodeError:
@@ -72,7 +76,7 @@ def _hyperparameters(args: argparse.Namespace, config_class: type) -> dict[str, 
         key, sep, value = item.partition("=")
         if not sep:
             raise SystemExit(f"troupe-train: --set takes key=value, got {item!r}")
-        values[key.strip()] = _parse_value(value.strip())
+        values[key.strip()] = parse_value(value.strip())
     known = {f.name for f in dataclasses.fields(config_class)}
     unknown = sorted(set(values) - known)
     if unknown:

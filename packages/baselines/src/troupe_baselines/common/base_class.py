@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
+import numbers
 import time
 from collections import deque
 from collections.abc import Mapping
@@ -48,6 +49,28 @@ class AlgorithmConfig:
     reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
     common_reward: bool = True  # False: each agent learns from its own reward (where the algorithm allows)
     n_envs: int = 1  # envs stepped together
+
+    def __post_init__(self) -> None:
+        """Reject values of the wrong type (``use_rnn="False"`` would otherwise count as true)."""
+        for field in dataclasses.fields(self):
+            value, allowed = getattr(self, field.name), _ALLOWED_TYPES.get(str(field.type))
+            if allowed is None or (value is None and str(field.type).endswith("| None")):
+                continue
+            if not isinstance(value, allowed) or (isinstance(value, bool) and bool not in allowed):
+                raise TypeError(
+                    f"{type(self).__name__}.{field.name} must be {field.type}, got {value!r} "
+                    "(on the command line: true/false for booleans, plain numbers for numbers)"
+                )
+
+
+_ALLOWED_TYPES: dict[str, tuple[type, ...]] = {  # bool is an Integral too: only the bool types take it
+    "bool": (bool,),
+    "int": (numbers.Integral,),
+    "float": (numbers.Real,),
+    "float | None": (numbers.Real,),
+    "str": (str,),
+    "bool | str": (bool, str),
+}
 
 
 @dataclasses.dataclass(frozen=True)

@@ -35,6 +35,12 @@ class OffPolicyConfig(AlgorithmConfig):
     batch_size: int = 32
     target_update_interval: float = 200  # > 1: hard copy every that many updates; <= 1: Polyak tau
     target_cache_mib: float = 256.0  # memory for reusing target values between hard updates (0: off)
+    train_every: int = 1  # episodes collected per update (EPyMARL: 1; the paper's MADDPG: every 100 steps)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.train_every < 1:
+            raise ValueError(f"train_every counts episodes per update and must be at least 1, got {self.train_every}")
 
 
 class OffPolicyAlgorithm(MultiAgentAlgorithm):
@@ -53,7 +59,9 @@ class OffPolicyAlgorithm(MultiAgentAlgorithm):
     def _learn_step(self) -> Episodes:
         episodes = self._collect("explore")
         self.buffer.add_episodes(episodes.batch, episodes.lengths)
-        if self.buffer.can_sample(self.config.batch_size):
+        every = self.config.train_every
+        due = (self.n_episodes + len(episodes.lengths)) // every > self.n_episodes // every
+        if due and self.buffer.can_sample(self.config.batch_size):
             self.logger.record("train/loss", self.train())
         return episodes
 
