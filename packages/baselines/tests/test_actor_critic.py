@@ -219,3 +219,53 @@ def test_reward_standardisation_per_batch_as_the_papers_appendix_b():
     np.testing.assert_allclose(got[filled][:, 0], expected, rtol=1e-6)
     with pytest.raises(ValueError, match="True, False or 'batch'"):
         small(IA2C, standardise_rewards="running")
+
+
+# ------------------------------------------------------ rollout segments
+def spread():
+    return troupe_envs.make("mpe/spread-v0", max_cycles=12)  # every episode lasts 12 steps
+
+
+@pytest.mark.parametrize("share_parameters", [True, False])
+def test_segments_continue_the_episodes_and_carry_the_gru_state(share_parameters):
+    model = small(IA2C, spread, use_rnn=True, rollout_steps=5, share_parameters=share_parameters)
+    pieces = [model._collect("explore", segment=5) for _ in range(3)]  # 5 + 5 + 2 steps of one episode
+    assert [p.lengths.tolist() for p in pieces] == [[5, 5], [5, 5], [2, 2]]
+    assert [p.finished.tolist() for p in pieces] == [[False, False], [False, False], [True, True]]
+    for before, after in zip(pieces, pieces[1:]):
+        np.testing.assert_array_equal(after.batch.obs[:, 0], before.batch.obs[:, -1])
+    whole_obs = np.concatenate([p.batch.obs[:, :-1] for p in pieces] + [pieces[-1].batch.obs[:, -1:]], axis=1)
+    with th.no_grad():
+        whole = model.policy.forward_sequence(th.as_tensor(whole_obs))
+        for k, piece in enumerate(pieces):
+            part = model.policy.forward_sequence(th.as_tensor(piece.batch.obs), th.as_tensor(piece.initial_hidden))
+            th.testing.assert_close(part, whole[:, 5 * k : 5 * k + piece.batch.obs.shape[1]])
+    assert not np.any(pieces[0].initial_hidden) and np.any(pieces[1].initial_hidden)
+    returns = sum(p.returns for p in pieces)
+    np.testing.assert_allclose(pieces[-1].episode_returns, returns, rtol=1e-6)
+    fourth = model._collect("explore", segment=5)  # the finished envs were reset
+    assert not np.any(fourth.initial_hidden) and fourth.lengths.tolist() == [5, 5]
+
+
+def test_learning_in_segments_counts_finished_episodes_only():
+    model = small(IA2C, spread, rollout_steps=5)
+    model.learn(2 * 12 * 3 + 2 * 5)  # three whole episodes per env and one segment of the fourth
+    assert model.num_timesteps == 82 and model.n_updates == 10  # 5 + 5 + 2 steps per episode, then 5
+    assert model.n_episodes == 6 and len(model.ep_returns) == 6
+
+
+def test_segment_training_is_deterministic():
+    def run(seed):
+        model = small(IA2C, seed=seed, rollout_steps=5)
+        model.learn(600)
+        return list(model.ep_returns), model.get_parameters()["policy"]
+
+    a_returns, a_params = run(2)
+    b_returns, b_params = run(2)
+    assert a_returns == b_returns
+    assert all(th.equal(a_params[k], b_params[k]) for k in a_params)
+
+
+def test_rollout_steps_must_be_positive():
+    with pytest.raises(ValueError, match="rollout_steps must be None"):
+        small(IA2C, rollout_steps=0)

@@ -46,3 +46,13 @@ def test_actor_critics_learn_clearly_better_than_random(cls, steps):
     model.learn(steps)
     trained = model.evaluate(small_lbf(), n_episodes=100, seed=12345)["mean_return"]
     assert trained > baseline + 0.15, (trained, baseline)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("use_rnn", [False, True])
+def test_ia2c_learns_from_rollout_segments(use_rnn):
+    baseline = random_return()
+    model = IA2C(small_lbf, seed=0, rollout_steps=5, use_rnn=use_rnn, hidden_dim=64)  # 10 envs, 5 steps each
+    model.learn(30_000)
+    trained = model.evaluate(small_lbf(), n_episodes=100, seed=12345)["mean_return"]
+    assert trained > baseline + 0.15, (trained, baseline)

@@ -64,10 +64,10 @@ class COMA(OnPolicyAlgorithm):
 
     def train(self, episodes: Episodes) -> float:
         c = self.config
-        b = self._tensors(episodes.batch)
+        b = self._tensors(episodes)
         rewards = self._reward(episodes.batch.reward, episodes.batch.filled)
         B = rewards.shape[0]
-        logits = masked_logits(self.policy.forward_sequence(b["obs"]), b["avail"])  # [B, T+1, N, A]
+        logits = masked_logits(self.policy.forward_sequence(b["obs"], b.get("hidden0")), b["avail"])  # [B, T+1, N, A]
         pi = F.softmax(logits, dim=-1)
         rows = th.arange(B, device=self.device)
         with th.no_grad():  # a joint action at the final state, for the bootstrap of cut-off episodes

@@ -87,18 +87,45 @@ class Spaces:
 
 @dataclasses.dataclass
 class Episodes:
-    """Whole episodes collected in one go (one per env), as float arrays with ``T + 1`` observation steps."""
+    """What one collection played (one row per env), as float arrays with ``T + 1`` observation steps.
+
+    Whole episodes, or with ``segment`` collection (see ``MultiAgentAlgorithm._collect``)
+    pieces of episodes: then ``initial_hidden`` is the policy's state at each
+    piece's start and ``finished`` says which episodes ended in it.
+    """
 
     batch: EpisodeBatch
-    lengths: np.ndarray  # [E]
+    lengths: np.ndarray  # [E] steps of each row
     infos: list[dict]  # the last info of each episode (battle_won, ...)
     reward_scalarisation: str = "sum"
+    finished: np.ndarray | None = None  # [E] bool; None: every row is a whole episode
+    earlier_returns: np.ndarray | None = None  # [E] the team return each episode had before this piece
+    initial_hidden: np.ndarray | None = None  # [E, N, H] the policy's hidden state at each row's start
 
     @property
     def returns(self) -> np.ndarray:
-        """Team return of each episode: over time, the sum (or mean) of the agents' rewards."""
+        """Team return of each row: over time, the sum (or mean) of the agents' rewards."""
         per_step = self.batch.reward.mean(axis=2) if self.reward_scalarisation == "mean" else self.batch.reward.sum(2)
         return per_step.sum(axis=1)
+
+    @property
+    def episode_returns(self) -> np.ndarray:
+        """Team returns of the episodes that ended in this collection, from their first step."""
+        if self.finished is None:
+            return self.returns
+        return (self.earlier_returns + self.returns)[self.finished]
+
+
+@dataclasses.dataclass
+class _Carry:
+    """Where segment collection stopped: the envs' last observations and the policy's state."""
+
+    obs: np.ndarray
+    state: np.ndarray
+    avail: np.ndarray
+    hidden: np.ndarray | None
+    returns: np.ndarray  # [E] team return so far of the episode in progress
+    steps: np.ndarray  # [E] its steps so far
 
 
 class MultiAgentAlgorithm:
@@ -156,6 +183,7 @@ class MultiAgentAlgorithm:
         self.n_updates = 0
         self.n_episodes = 0
         self.rng = np.random.default_rng(seed)
+        self._carry: _Carry | None = None  # where segment collection stopped (not saved: a resumed run restarts it)
         if seed is not None:
             th.manual_seed(seed)
         self.reward_rms = RunningMeanStd(shape=())
@@ -291,16 +319,44 @@ class MultiAgentAlgorithm:
 
     # ------------------------------------------------------------ collecting
     def _collect(
-        self, mode: str = "explore", env: MultiAgentEnvAdapter | None = None, seed: int | None = None
+        self,
+        mode: str = "explore",
+        env: MultiAgentEnvAdapter | None = None,
+        seed: int | None = None,
+        segment: int | None = None,
     ) -> Episodes:
-        """One episode in every env of ``env`` (default: the training env); ``seed`` reseeds the envs first."""
+        """One episode in every env of ``env`` (default: the training env); ``seed`` reseeds the envs first.
+
+        With ``segment`` (training env only) every env plays at most that many
+        steps of its episode and the next call goes on where this one stopped,
+        as A2C's ``n_steps``; envs whose episode ended are reset first.
+        """
         env = env or self.env
         assert env is not None
-        if seed is None and self.n_episodes == 0 and env is self.env and self.seed is not None:
-            seed = self.seed
-        seeds = None if seed is None else [seed + e for e in range(env.n_envs)]
-        obs, state, avail = env.reset(seeds)
-        E, T, n = env.n_envs, env.episode_limit, self.n_agents
+        E, n = env.n_envs, self.n_agents
+        carry = self._carry if segment is not None else None
+        if env is self.env:
+            self._carry = None  # a whole-episode collection resets the training envs
+        if carry is None:
+            if seed is None and self.n_episodes == 0 and env is self.env and self.seed is not None:
+                seed = self.seed
+            obs, state, avail = env.reset(None if seed is None else [seed + e for e in range(E)])
+            rnn = segment is not None and self.config.use_rnn
+            hidden = np.zeros((E, n, self.config.hidden_dim), np.float32) if rnn else None
+            earlier, episode_steps = np.zeros(E), np.zeros(E, int)
+        else:
+            obs, state, avail, hidden = carry.obs, carry.state, carry.avail, carry.hidden
+            earlier, episode_steps = carry.returns, carry.steps
+            ended = np.flatnonzero(~env.running)
+            if ended.size:
+                fresh = env.reset(envs=ended)
+                for old, new in zip((obs, state, avail), fresh):
+                    old[ended] = new[ended]
+                earlier[ended], episode_steps[ended] = 0, 0
+                if hidden is not None:
+                    hidden[ended] = 0
+        initial_hidden = None if hidden is None else hidden.copy()
+        T = env.episode_limit if segment is None else segment
         ep_obs = np.zeros((E, T + 1, n, env.obs_dim), np.float32)
         ep_state = np.zeros((E, T + 1, env.state_dim), np.float32)
         ep_avail = np.zeros((E, T + 1, n, env.n_actions), bool)
@@ -310,7 +366,6 @@ class MultiAgentAlgorithm:
         ep_obs[:, 0], ep_state[:, 0], ep_avail[:, 0] = obs, state, avail
         lengths = np.zeros(E, int)
         infos: list[dict] = [{} for _ in range(E)]
-        hidden = None
         for t in range(T):
             running = env.running.copy()
             if not running.any():
@@ -324,8 +379,11 @@ class MultiAgentAlgorithm:
             for e, step_info in enumerate(info):
                 if step_info and running[e]:
                     infos[e] = step_info
-        if env.running.any():
-            raise RuntimeError(f"an episode ran past the episode limit of {T} steps; pass episode_limit= to the model")
+        episode_steps += lengths
+        if (env.running & (episode_steps >= env.episode_limit)).any():
+            raise RuntimeError(
+                f"an episode ran past the episode limit of {env.episode_limit} steps; pass episode_limit= to the model"
+            )
         t_max = int(lengths.max())
         filled = np.arange(T)[None, :] < lengths[:, None]
         batch = EpisodeBatch(
@@ -337,7 +395,12 @@ class MultiAgentAlgorithm:
             ep_term[:, :t_max],
             filled[:, :t_max],
         )
-        return Episodes(batch, lengths, infos, self.config.reward_scalarisation)
+        episodes = Episodes(batch, lengths, infos, self.config.reward_scalarisation)
+        if segment is not None:
+            episodes.finished, episodes.earlier_returns, episodes.initial_hidden = ~env.running, earlier, initial_hidden
+            hidden = hidden if self.config.use_rnn else None  # an MLP's "hidden" is only its activations
+            self._carry = _Carry(obs, state, avail, hidden, earlier + episodes.returns, episode_steps)
+        return episodes
 
     # -------------------------------------------------------------- learning
     def learn(
@@ -370,8 +433,9 @@ class MultiAgentAlgorithm:
                 episodes = self._learn_step()
                 steps = int(episodes.lengths.sum())
                 self.num_timesteps += steps
-                self.n_episodes += len(episodes.lengths)
-                self.ep_returns.extend(episodes.returns.tolist())
+                finished = episodes.episode_returns
+                self.n_episodes += len(finished)
+                self.ep_returns.extend(finished.tolist())
                 collections += 1
                 if bar is not None:
                     bar.update(steps)
@@ -383,7 +447,8 @@ class MultiAgentAlgorithm:
                     elapsed = max(time.perf_counter() - start, 1e-9)
                     self.logger.record("time/total_timesteps", self.num_timesteps)
                     self.logger.record("time/fps", int((self.num_timesteps - start_steps) / elapsed))
-                    self.logger.record("rollout/ep_rew_mean", float(np.mean(self.ep_returns)))
+                    if self.ep_returns:  # segment collection may not have finished an episode yet
+                        self.logger.record("rollout/ep_rew_mean", float(np.mean(self.ep_returns)))
                     self.logger.record("train/n_updates", self.n_updates)
                     self._log_extra()
                     self.logger.dump(self.num_timesteps)
@@ -476,7 +541,7 @@ class MultiAgentAlgorithm:
     def set_env(self, env: Any) -> None:
         adapter = self._adapt(env, self.spaces.episode_limit)
         self._check_env(adapter, "this model")
-        self.env = adapter
+        self.env, self._carry = adapter, None
 
     def get_vec_normalize_env(self) -> None:
         return None

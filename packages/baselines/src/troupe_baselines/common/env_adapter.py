@@ -74,16 +74,19 @@ class MultiAgentEnvAdapter:
         self._last_infos: list[dict] = [{} for _ in envs]
 
     # ------------------------------------------------------------------ api
-    def reset(self, seeds: Sequence[int | None] | None = None):
-        """Reset every env; returns ``(obs, state, avail)``."""
+    def reset(self, seeds: Sequence[int | None] | None = None, envs: Sequence[int] | None = None):
+        """Reset every env (or those numbered in ``envs``); returns ``(obs, state, avail)`` for all envs.
+
+        ``seeds`` holds one seed per env (indexed by env number); the rows of envs not reset are zeros.
+        """
         obs = np.zeros((self.n_envs, self.n_agents, self.obs_dim), np.float32)
         state = np.zeros((self.n_envs, self.state_dim), np.float32)
         avail = np.zeros((self.n_envs, self.n_agents, self.n_actions), bool)
-        for e, env in enumerate(self.envs):
-            seed = None if seeds is None else seeds[e]
-            o, infos = env.reset(seed=seed)
+        for e in range(self.n_envs) if envs is None else envs:
+            env = self.envs[e]
+            o, infos = env.reset(seed=None if seeds is None else seeds[e])
             self._write(e, env, o, infos, obs, state, avail)
-        self.running[:] = True
+            self.running[e] = True
         return obs, state, avail
 
     def step(self, actions: np.ndarray):

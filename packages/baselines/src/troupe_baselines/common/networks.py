@@ -142,25 +142,33 @@ class AgentNetwork(nn.Module):
         out += b_out
         return out, h
 
-    def forward_sequence(self, obs: th.Tensor) -> th.Tensor:
-        """Q-values for whole episodes ``[batch, time, n_agents, obs_dim]`` from a zero state.
+    def forward_sequence(self, obs: th.Tensor, hidden: th.Tensor | None = None) -> th.Tensor:
+        """Outputs for sequences ``[batch, time, n_agents, obs_dim]`` from ``hidden [batch, n_agents, H]``.
 
-        The recurrent core runs over the time axis in one call (no Python loop).
+        The state defaults to zeros (whole episodes); an MLP ignores it.  The
+        recurrent core runs over the time axis in one call (no Python loop).
         """
         batch, steps = obs.shape[:2]
         if self.add_agent_id:
             obs = th.cat([obs, self.agent_ids.expand(batch, steps, -1, -1)], dim=-1)
         if self.share_parameters:
-            return self._sequence(0, obs)
-        return th.stack([self._sequence(i, obs[:, :, i : i + 1])[:, :, 0] for i in range(self.n_agents)], dim=2)
+            return self._sequence(0, obs, hidden)
+        return th.stack(
+            [
+                self._sequence(i, obs[:, :, i : i + 1], None if hidden is None else hidden[:, i : i + 1])[:, :, 0]
+                for i in range(self.n_agents)
+            ],
+            dim=2,
+        )
 
-    def _sequence(self, k: int, obs: th.Tensor) -> th.Tensor:
+    def _sequence(self, k: int, obs: th.Tensor, hidden: th.Tensor | None) -> th.Tensor:
         batch, steps, agents = obs.shape[:3]
         if not self.use_rnn:
             return self.fc2[k](F.relu(self.core[k](F.relu(self.fc1[k](obs)))))
         # time-major from the start: the (narrow) observations are reordered, not the wide hidden layers
         x = F.relu(self.fc1[k](obs.transpose(0, 1).reshape(steps, batch * agents, -1)))
-        out, _ = self.core[k](x)
+        h0 = None if hidden is None else hidden.reshape(1, batch * agents, -1).contiguous()
+        out, _ = self.core[k](x, h0)
         return self.fc2[k](out).view(steps, batch, agents, -1).transpose(0, 1)
 
 

@@ -22,7 +22,6 @@ from torch import nn
 from torch.nn import functional as F
 
 from troupe_baselines.common.base_class import AlgorithmConfig, Episodes, MultiAgentAlgorithm
-from troupe_baselines.common.buffers import EpisodeBatch
 from troupe_baselines.common.distributions import categorical_actions
 from troupe_baselines.common.networks import AgentNetwork, CriticNetwork
 from troupe_baselines.common.returns import lambda_returns, nstep_returns
@@ -44,6 +43,12 @@ class OnPolicyConfig(AlgorithmConfig):
     epochs: int = 1
     eps_clip: float | None = None  # PPO's ratio clip; None: plain policy gradient
     evaluation_greedy: bool = False  # evaluations sample the policy, as EPyMARL's (True: its most likely action)
+    rollout_steps: int | None = None  # None: whole episodes (EPyMARL); k: k steps per env per update (A2C's n_steps)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.rollout_steps is not None and self.rollout_steps < 1:
+            raise ValueError(f"rollout_steps must be None (whole episodes) or at least 1, got {self.rollout_steps}")
 
 
 def masked_logits(logits: th.Tensor, avail: th.Tensor) -> th.Tensor:
@@ -103,13 +108,14 @@ class OnPolicyAlgorithm(MultiAgentAlgorithm):
         return self.config.evaluation_greedy
 
     def _learn_step(self) -> Episodes:
-        episodes = self._collect("explore")
+        episodes = self._collect("explore", segment=self.config.rollout_steps)
         self.logger.record("train/loss", self.train(episodes))
         return episodes
 
-    def _tensors(self, batch: EpisodeBatch) -> dict[str, th.Tensor]:
-        dev = self.device
-        return {
+    def _tensors(self, episodes: Episodes) -> dict[str, th.Tensor]:
+        """The collection as tensors, with ``hidden0`` (the actors' state at each row's start) for segments."""
+        dev, batch = self.device, episodes.batch
+        b = {
             "obs": th.as_tensor(batch.obs, device=dev),
             "state": th.as_tensor(batch.state, device=dev),
             "avail": th.as_tensor(batch.avail, device=dev),
@@ -120,6 +126,9 @@ class OnPolicyAlgorithm(MultiAgentAlgorithm):
             .expand(-1, -1, self.n_agents),
             "lengths": th.as_tensor(batch.filled.sum(axis=1), device=dev),
         }
+        if episodes.initial_hidden is not None:
+            b["hidden0"] = th.as_tensor(episodes.initial_hidden, device=dev)
+        return b
 
     def _critic_targets(self, rewards: th.Tensor, values: th.Tensor, b: dict[str, th.Tensor]) -> th.Tensor:
         c = self.config
@@ -129,7 +138,7 @@ class OnPolicyAlgorithm(MultiAgentAlgorithm):
 
     def _log_probs(self, b: dict[str, th.Tensor]) -> tuple[th.Tensor, th.Tensor]:
         """Log-probabilities of the taken actions and the policy entropies, ``[B, T, N]`` each."""
-        logits = masked_logits(self.policy.forward_sequence(b["obs"]), b["avail"])[:, :-1]
+        logits = masked_logits(self.policy.forward_sequence(b["obs"], b.get("hidden0")), b["avail"])[:, :-1]
         log_pi = F.log_softmax(logits, dim=-1)
         taken = log_pi.gather(-1, b["actions"].unsqueeze(-1)).squeeze(-1)
         entropy = -(log_pi.exp() * log_pi).sum(dim=-1)
@@ -166,7 +175,7 @@ class OnPolicyAlgorithm(MultiAgentAlgorithm):
     def train(self, episodes: Episodes) -> float:
         """One update on the episodes just collected; returns the actor loss."""
         c = self.config
-        b = self._tensors(episodes.batch)
+        b = self._tensors(episodes)
         rewards = self._reward(episodes.batch.reward, episodes.batch.filled)
         old_log_pi = None
         if c.eps_clip is not None:
