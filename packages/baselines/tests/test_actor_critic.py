@@ -1,5 +1,6 @@
 """IA2C, Central-V, IPPO, MAPPO, COMA and MADDPG: targets, estimators, I/O, determinism, resume, masks."""
 
+import itertools
 import zipfile
 
 import numpy as np
@@ -232,7 +233,7 @@ def test_segments_continue_the_episodes_and_carry_the_gru_state(share_parameters
     pieces = [model._collect("explore", segment=5) for _ in range(3)]  # 5 + 5 + 2 steps of one episode
     assert [p.lengths.tolist() for p in pieces] == [[5, 5], [5, 5], [2, 2]]
     assert [p.finished.tolist() for p in pieces] == [[False, False], [False, False], [True, True]]
-    for before, after in zip(pieces, pieces[1:]):
+    for before, after in itertools.pairwise(pieces):
         np.testing.assert_array_equal(after.batch.obs[:, 0], before.batch.obs[:, -1])
     whole_obs = np.concatenate([p.batch.obs[:, :-1] for p in pieces] + [pieces[-1].batch.obs[:, -1:]], axis=1)
     with th.no_grad():
