@@ -270,3 +270,12 @@ def test_segment_training_is_deterministic():
 def test_rollout_steps_must_be_positive():
     with pytest.raises(ValueError, match="rollout_steps must be None"):
         small(IA2C, rollout_steps=0)
+
+
+def test_resumed_segment_training_starts_the_episodes_afresh(tmp_path):
+    first = small(IA2C, spread, seed=3, rollout_steps=5)
+    first.learn(20, callback=CheckpointCallback(10**9, tmp_path))  # stops 10 steps into the first episodes
+    resumed = IA2C.load_checkpoint(tmp_path / "last.zip", env=[spread, spread])
+    assert resumed.config.rollout_steps == 5 and resumed.num_timesteps == 20
+    resumed.learn(2 * 12, reset_num_timesteps=False)  # one whole new episode per env: 5 + 5 + 2 steps
+    assert resumed.num_timesteps == 44 and resumed.n_episodes == 2
