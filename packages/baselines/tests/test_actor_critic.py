@@ -11,7 +11,7 @@ from test_core import ToyEnv, small_lbf
 import troupe_envs
 from troupe_baselines import COMA, IA2C, IPPO, MADDPG, MAPPO, CentralV, ModelFileError
 from troupe_baselines.coma import counterfactual_baseline
-from troupe_baselines.common.callbacks import CheckpointCallback
+from troupe_baselines.common.callbacks import CheckpointCallback, EvalCallback
 from troupe_baselines.common.distributions import gumbel_softmax
 from troupe_baselines.common.returns import lambda_returns, nstep_returns
 
@@ -279,3 +279,15 @@ def test_resumed_segment_training_starts_the_episodes_afresh(tmp_path):
     assert resumed.config.rollout_steps == 5 and resumed.num_timesteps == 20
     resumed.learn(2 * 12, reset_num_timesteps=False)  # one whole new episode per env: 5 + 5 + 2 steps
     assert resumed.num_timesteps == 44 and resumed.n_episodes == 2
+
+
+def test_the_state_is_computed_only_where_training_reads_it(tmp_path):
+    ia2c, central_v = small(IA2C, spread), small(CentralV, spread)
+    assert not ia2c.env.with_state and central_v.env.with_state
+    assert not np.any(ia2c._collect("explore").batch.state)
+    assert np.any(central_v._collect("explore").batch.state)
+    evaluation = EvalCallback(spread(), eval_freq=10**9, n_eval_episodes=1)
+    central_v.learn(24, callback=evaluation)
+    assert not evaluation.eval_env.with_state  # acting never reads it
+    central_v.save(tmp_path / "cv.zip")
+    assert CentralV.load(tmp_path / "cv.zip", env=[spread, spread]).env.with_state  # it may train on

@@ -14,6 +14,7 @@ class IA2C(OnPolicyAlgorithm):
     """
 
     name = "ia2c"
+    uses_state = False
 
     def critic_input_dim(self) -> int:
         return self.spaces.obs_dim + (self.n_agents if self.config.share_parameters else 0)

@@ -139,6 +139,7 @@ class MultiAgentAlgorithm:
     config_class: ClassVar[type]
     defaults: ClassVar[dict[str, Any]] = {}
     requires_common_reward: ClassVar[bool] = False
+    uses_state: ClassVar[bool] = True  # whether training reads the env's global state (IA2C and IPPO do not)
     _resume_files: ClassVar[tuple[str, ...]] = ()  # extra files a resumable checkpoint must hold
 
     def __init__(
@@ -221,20 +222,26 @@ class MultiAgentAlgorithm:
         return None
 
     # ------------------------------------------------------------------ setup
-    def _adapt(self, env: Any, episode_limit: int | None, training: bool = True) -> MultiAgentEnvAdapter:
-        """The env as an adapter; training takes ``n_envs`` copies, evaluation any number (one env is fine)."""
+    def _adapt(
+        self, env: Any, episode_limit: int | None, training: bool = True, with_state: bool | None = None
+    ) -> MultiAgentEnvAdapter:
+        """The env as an adapter; training takes ``n_envs`` copies, evaluation any number (one env is fine).
+
+        ``with_state`` (default: whether training reads it) says whether to compute the global state.
+        """
         if isinstance(env, MultiAgentEnvAdapter):
             return env
+        with_state = self.uses_state if with_state is None else with_state
         if isinstance(env, (list, tuple)):
-            return MultiAgentEnvAdapter(env, episode_limit)
+            return MultiAgentEnvAdapter(env, episode_limit, with_state)
         if callable(env) and not hasattr(env, "reset"):
-            return MultiAgentEnvAdapter([env for _ in range(self.config.n_envs)], episode_limit)
+            return MultiAgentEnvAdapter([env for _ in range(self.config.n_envs)], episode_limit, with_state)
         if training and self.config.n_envs != 1:
             raise ValueError(
                 f"{type(self).__name__} steps n_envs={self.config.n_envs} envs together: pass a factory "
                 "(a callable making the env) or a list of factories instead of one env, or set n_envs=1"
             )
-        return MultiAgentEnvAdapter(env, episode_limit)
+        return MultiAgentEnvAdapter(env, episode_limit, with_state)
 
     def _reward(self, reward: np.ndarray, filled: np.ndarray) -> th.Tensor:
         """Training rewards ``[B, T, N]``: the team reward for every agent when ``common_reward``, standardised.
@@ -491,7 +498,7 @@ class MultiAgentAlgorithm:
 
         ``seed`` reseeds the env first; without it the env's own random stream continues.
         """
-        adapter = self._adapt(env, episode_limit or self.spaces.episode_limit, training=False)
+        adapter = self._adapt(env, episode_limit or self.spaces.episode_limit, training=False, with_state=False)
         returns: list[float] = []
         wins: list[bool] = []
         with single_threaded_blas():

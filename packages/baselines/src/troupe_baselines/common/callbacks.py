@@ -58,7 +58,8 @@ class EvalCallback(EventCallback):
 
     def _init_callback(self) -> None:
         if not isinstance(self.eval_env, MultiAgentEnvAdapter):
-            self.eval_env = self.model._adapt(self.eval_env, self.model.spaces.episode_limit, training=False)
+            limit = self.model.spaces.episode_limit
+            self.eval_env = self.model._adapt(self.eval_env, limit, training=False, with_state=False)
         if self.log_path is not None and (self.log_path / "evaluations.npz").exists():
             with np.load(self.log_path / "evaluations.npz", allow_pickle=False) as old:  # a resumed run
                 self.timesteps = old["timesteps"].tolist()

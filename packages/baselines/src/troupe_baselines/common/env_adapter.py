@@ -42,7 +42,13 @@ def episode_limit_of(env: ParallelEnv) -> int | None:
 class MultiAgentEnvAdapter:
     """Steps ``n_envs`` copies of a PettingZoo parallel env together; arrays are ``[env, agent, ...]``."""
 
-    def __init__(self, env_fns: Sequence[Callable[[], ParallelEnv]] | ParallelEnv, episode_limit: int | None = None):
+    def __init__(
+        self,
+        env_fns: Sequence[Callable[[], ParallelEnv]] | ParallelEnv,
+        episode_limit: int | None = None,
+        with_state: bool = True,
+    ):
+        """``with_state=False`` skips ``state()`` (left zeros) for users that never read it: acting, IA2C."""
         if isinstance(env_fns, ParallelEnv):
             envs = [env_fns]
         else:
@@ -70,6 +76,7 @@ class MultiAgentEnvAdapter:
             raise ValueError("cannot tell the env's episode limit; pass episode_limit= (the time limit in steps)")
         self.episode_limit = limit
         self.n_envs = len(envs)
+        self.with_state = with_state
         self.running = np.zeros(self.n_envs, bool)
         self._last_infos: list[dict] = [{} for _ in envs]
 
@@ -138,6 +145,8 @@ class MultiAgentEnvAdapter:
                     avail[e, i, 0] = True
             else:
                 avail[e, i, 0] = True  # a finished agent may only no-op
+        if not self.with_state:
+            return
         if self.has_state:
             state[e] = np.asarray(env.state(), dtype=np.float32).reshape(-1)
         else:
