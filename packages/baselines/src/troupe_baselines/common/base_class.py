@@ -53,12 +53,14 @@ class AlgorithmConfig:
     def __post_init__(self) -> None:
         """Reject values of the wrong type (``use_rnn="False"`` would otherwise count as true)."""
         for field in dataclasses.fields(self):
-            value, allowed = getattr(self, field.name), _ALLOWED_TYPES.get(str(field.type))
-            if allowed is None or (value is None and str(field.type).endswith("| None")):
+            # the annotation as written: a string under postponed evaluation, else the type itself
+            kind = field.type if isinstance(field.type, str) else getattr(field.type, "__name__", str(field.type))
+            value, allowed = getattr(self, field.name), _ALLOWED_TYPES.get(kind)
+            if allowed is None or (value is None and kind.endswith("| None")):
                 continue
             if not isinstance(value, allowed) or (isinstance(value, bool) and bool not in allowed):
                 raise TypeError(
-                    f"{type(self).__name__}.{field.name} must be {field.type}, got {value!r} "
+                    f"{type(self).__name__}.{field.name} must be {kind}, got {value!r} "
                     "(on the command line: true/false for booleans, plain numbers for numbers)"
                 )
 
@@ -342,8 +344,8 @@ class MultiAgentAlgorithm:
         assert env is not None
         E, n = env.n_envs, self.n_agents
         carry = self._carry if segment is not None else None
-        if env is self.env:
-            self._carry = None  # a whole-episode collection resets the training envs
+        if segment is None and env is self.env:
+            self._carry = None  # whole episodes reset the training envs: segments start afresh after them
         if carry is None:
             if seed is None and self.n_episodes == 0 and env is self.env and self.seed is not None:
                 seed = self.seed
