@@ -65,20 +65,37 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--eval-freq", type=int, default=50_000)
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a hyperparameter")
-    parser.add_argument("--log-dir", default=None, help="keep each seed's evaluations.npz under this folder")
+    parser.add_argument(
+        "--log-dir", default=None, help="keep each seed's evaluations.npz and best_model.zip under this folder"
+    )
+    parser.add_argument(
+        "--best-episodes",
+        type=int,
+        default=0,
+        help="re-evaluate each seed's best model over this many episodes (the paper: 1000; needs --log-dir)",
+    )
     args = parser.parse_args(argv)
     if args.steps is None:
         args.steps = 20_000_000 if args.algo in ON_POLICY else 2_000_000
     torch.set_num_threads(1)
     hyper = {k: parse_value(v) for k, _, v in (s.partition("=") for s in args.set)}
     print(f"{args.algo} on {args.task}, {args.steps} steps, hyperparameters {hyper or 'default'}\n")
-    print("| seed | final return | max return (step) | wall s |\n|---|---|---|---|")
-    maxima = []
+    if args.best_episodes and args.log_dir is None:
+        parser.error("--best-episodes re-evaluates the saved best models: give --log-dir too")
+    best_column = f" best model over {args.best_episodes} episodes |" if args.best_episodes else ""
+    print(f"| seed | final return | max return (step) | wall s |{best_column}")
+    print("|---|---|---|---|" + ("---|" if args.best_episodes else ""))
+    maxima, reevaluated = [], []
     for seed in args.seeds:
         model = ALGORITHMS[args.algo](lambda: troupe_envs.make(args.task), seed=seed, **hyper)  # n_envs copies
         log_path = None if args.log_dir is None else f"{args.log_dir}/{args.algo}-seed{seed}"
         evaluation = EvalCallback(
-            troupe_envs.make(args.task), args.eval_freq, args.eval_episodes, log_path=log_path, verbose=1
+            troupe_envs.make(args.task),
+            args.eval_freq,
+            args.eval_episodes,
+            log_path=log_path,
+            best_model_save_path=log_path,
+            verbose=1,
         )
         start = time.perf_counter()
         model.learn(args.steps, callback=evaluation)
@@ -87,10 +104,19 @@ def main(argv: list[str] | None = None) -> None:
         k = int(np.argmax(means))
         maxima.append(means[k])
         wall = time.perf_counter() - start
-        print(f"| {seed} | {means[-1]:.3f} | {means[k]:.3f} ({evaluation.timesteps[k]}) | {wall:.0f} |", flush=True)
+        row = f"| {seed} | {means[-1]:.3f} | {means[k]:.3f} ({evaluation.timesteps[k]}) | {wall:.0f} |"
+        if args.best_episodes:
+            best = type(model).load(f"{log_path}/best_model.zip")
+            result = best.evaluate(troupe_envs.make(args.task), args.best_episodes, seed=10_000 + seed)
+            reevaluated.append(result["mean_return"])
+            row += f" {result['mean_return']:.3f} +- {result['std_return']:.3f} |"
+        print(row, flush=True)
     paper = PAPER.get((args.task, args.algo))
     reference = f"{paper[0]} +- {paper[1]}" if paper else "-"
     print(f"\nmaximum return over seeds: {np.mean(maxima):.3f} +- {np.std(maxima):.3f}; paper (Table 3): {reference}")
+    if reevaluated:
+        spread = f"{np.mean(reevaluated):.3f} +- {np.std(reevaluated):.3f}"
+        print(f"best models over {args.best_episodes} episodes (the paper's protocol): {spread}")
 
 
 if __name__ == "__main__":

@@ -194,6 +194,43 @@ def test_resumed_training_continues_exactly(cls, tmp_path):
             assert th.equal(v, resumed.get_parameters()[name][k]), (name, k)
 
 
+@pytest.mark.parametrize("cls", [IA2C, MADDPG])
+@pytest.mark.parametrize("greedy", [False, True])
+def test_evaluations_sample_the_policy_unless_greedy(cls, greedy):
+    model = small(cls, evaluation_greedy=greedy)
+    s, N = model.spaces, model.n_agents
+    obs = np.random.default_rng(0).normal(size=(64, N, s.obs_dim)).astype(np.float32)
+    avail = np.ones((64, N, s.n_actions), bool)
+    logits, _ = model.policy.act(obs, None)
+    actions, _ = model._policy_step(obs, avail, None, "evaluate")
+    assert np.array_equal(actions, logits.argmax(-1)) == greedy
+    assert model.evaluation_deterministic == greedy
+    explored, _ = model._policy_step(obs, avail, None, "explore")  # exploring always samples
+    assert not np.array_equal(explored, logits.argmax(-1))
+
+
+def test_maddpg_epsilon_greedy_exploration_as_the_papers_appendix_d():
+    model = small(MADDPG, epsilon_start=1.0, epsilon_finish=0.05, epsilon_anneal_time=1000)
+    s, N = model.spaces, model.n_agents
+    assert model.exploration_epsilon == 1.0
+    obs = np.zeros((4000, N, s.obs_dim), np.float32)
+    avail = np.ones((4000, N, s.n_actions), bool)
+    avail[..., 0] = False
+    with th.no_grad():  # a policy that always picks action 1 ...
+        model.policy.fc2[0].bias.copy_(th.tensor([0.0, 50.0] + [0.0] * (s.n_actions - 2)))
+    actions, _ = model._policy_step(obs, avail, None, "explore")
+    counts = np.bincount(actions.ravel(), minlength=s.n_actions) / actions.size
+    # ... explores uniformly over the available actions at epsilon 1, never the masked one
+    np.testing.assert_allclose(counts, [0.0] + [1 / (s.n_actions - 1)] * (s.n_actions - 1), atol=0.02)
+    evaluated, _ = model._policy_step(obs, avail, None, "evaluate")
+    assert (evaluated == 1).all()  # evaluations never take random actions
+    model.num_timesteps = 500
+    assert model.exploration_epsilon == pytest.approx(0.525)
+    model.num_timesteps = 5000
+    assert model.exploration_epsilon == pytest.approx(0.05)
+    assert small(MADDPG).exploration_epsilon == 0.0  # EPyMARL's MADDPG: the policy's own samples only
+
+
 # ----------------------------------------------------------------- repr
 def test_repr_names_the_changed_hyperparameters():
     text = repr(small(MAPPO))
@@ -208,6 +245,25 @@ def test_maddpg_critics_on_joint_observations():
     assert model.n_updates > 0
     with pytest.raises(ValueError, match="'state' or 'observations'"):
         MADDPG(small_lbf(), critic_inputs="both")
+
+
+@pytest.mark.parametrize("others", ["buffer", "policy"])
+def test_maddpg_actor_loss_takes_the_other_agents_actions_from_the_buffer_or_their_policies(others):
+    model = MADDPG(small_lbf(), seed=0, batch_size=4, actor_others=others)
+    s, N = model.spaces, model.n_agents
+    obs, states = th.randn(2, 3, N, s.obs_dim), th.randn(2, 3, s.state_dim)
+    avail, mask = th.ones(2, 3, N, s.n_actions, dtype=th.bool), th.ones(2, 3, N)
+    buffer_actions = [th.nn.functional.one_hot(th.full((2, 3, N), a), s.n_actions).float() for a in (0, 1)]
+    losses = []
+    for onehot in buffer_actions:
+        th.manual_seed(1)  # the same Gumbel noise
+        losses.append(float(model.actor_loss(obs, states, avail, onehot, mask)))
+    assert (losses[0] != losses[1]) == (others == "buffer")
+    th.manual_seed(1)
+    model.actor_loss(obs, states, avail, buffer_actions[0], mask).backward()  # reaches the actor
+    assert model.policy.fc1[0].weight.grad.abs().sum() > 0
+    with pytest.raises(ValueError, match="'buffer' or 'policy'"):
+        MADDPG(small_lbf(), actor_others="target")
 
 
 def test_reward_standardisation_per_batch_as_the_papers_appendix_b():

@@ -6,7 +6,8 @@ joint one-hot action (one shared network with the agent id by default, or one
 per agent), trained on its own reward: general-sum tasks work, and with
 ``common_reward`` every agent learns the team reward.  The actor of ``i``
 maximises ``Q_i`` with its own action replaced by a straight-through
-Gumbel-softmax sample and the others' actions taken from the buffer, plus
+Gumbel-softmax sample and the others' actions taken from the buffer (or, with
+``actor_others="policy"``, sampled from their current policies), plus
 ``actor_reg`` times the squared logits.  Off-policy with whole episodes,
 target networks for actors and critics.
 """
@@ -15,17 +16,16 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from typing import Any
 
-import numpy as np
 import torch as th
 from torch import nn
 from torch.nn import functional as F
 
-from troupe_baselines.common.distributions import categorical_actions, gumbel_softmax
+from troupe_baselines.common.distributions import gumbel_softmax, linear_epsilon
 from troupe_baselines.common.networks import AgentNetwork, CriticNetwork
 from troupe_baselines.common.off_policy import OffPolicyAlgorithm, OffPolicyConfig
 from troupe_baselines.common.on_policy import masked_logits
+from troupe_baselines.common.stochastic_policy import StochasticPolicyMixin
 
 
 @dataclasses.dataclass
@@ -38,9 +38,18 @@ class MADDPGConfig(OffPolicyConfig):
     critic_inputs: str = "state"  # what the critics see beside the joint action: "state" or "observations" (joint)
     actor_reg: float = 0.001
     gumbel_temperature: float = 1.0
+    # the other agents' actions in agent i's actor loss: "buffer" (Lowe et al.) or "policy"
+    # (the current policies' Gumbel-softmax samples, without gradient, as EPyMARL's learner)
+    actor_others: str = "buffer"
+    evaluation_greedy: bool = False  # evaluations sample the policy, as EPyMARL's MADDPG (True: its argmax)
+    # exploring agents take a random action with this chance, annealed linearly (the paper's appendix D
+    # names epsilon-greedy exploration for MADDPG, from 1 to 0.05; EPyMARL's code has none: 0, 0)
+    epsilon_start: float = 0.0
+    epsilon_finish: float = 0.0
+    epsilon_anneal_time: int = 50_000
 
 
-class MADDPG(OffPolicyAlgorithm):
+class MADDPG(StochasticPolicyMixin, OffPolicyAlgorithm):
     """MADDPG with EPyMARL's defaults: GRU actors of 128 units, lr 5e-4, buffer 50000 episodes, batch 32."""
 
     name = "maddpg"
@@ -52,6 +61,8 @@ class MADDPG(OffPolicyAlgorithm):
         self.policy = AgentNetwork(
             s.obs_dim, s.n_actions, N, c.hidden_dim, c.use_rnn, c.share_parameters, c.add_agent_id
         )
+        if c.actor_others not in ("buffer", "policy"):
+            raise ValueError(f"actor_others must be 'buffer' or 'policy', got {c.actor_others!r}")
         if c.critic_inputs not in ("state", "observations"):
             raise ValueError(f"critic_inputs must be 'state' or 'observations', got {c.critic_inputs!r}")
         seen = s.state_dim if c.critic_inputs == "state" else N * s.obs_dim
@@ -77,10 +88,10 @@ class MADDPG(OffPolicyAlgorithm):
     def _optimizers(self) -> dict[str, th.optim.Optimizer]:
         return {"actor": self.actor_optimizer, "critic": self.critic_optimizer}
 
-    def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
-        """Exploration samples the policy (the forward pass of the hard Gumbel-softmax); otherwise its argmax."""
-        logits, hidden = self.policy.act(obs, hidden)
-        return categorical_actions(logits, avail, self.rng, sample=mode == "explore"), hidden
+    @property
+    def exploration_epsilon(self) -> float:
+        c = self.config
+        return linear_epsilon(c.epsilon_start, c.epsilon_finish, c.epsilon_anneal_time, self.num_timesteps)
 
     def critic_inputs(self, states: th.Tensor, joint: th.Tensor) -> th.Tensor:
         """``states [B, T, S]`` and per-agent joint actions ``[B, T, N, N*A]`` -> ``[B, T, N, in_dim]``."""
@@ -99,6 +110,25 @@ class MADDPG(OffPolicyAlgorithm):
         next_logits = masked_logits(self.target_policy.forward_sequence(obs), avail)[:, 1:]
         next_actions = F.one_hot(next_logits.argmax(dim=-1), self.spaces.n_actions).float()
         return self.target_critic(self.critic_inputs(states[:, 1:], self._joint(next_actions))).squeeze(-1)
+
+    def actor_loss(
+        self, obs: th.Tensor, states: th.Tensor, avail: th.Tensor, onehot: th.Tensor, mask: th.Tensor
+    ) -> th.Tensor:
+        """Minus every agent's critic value of the joint action with its own action from its policy, plus ``actor_reg``.
+
+        ``obs [B, T, N, O]``, ``states [B, T, S]``, ``avail [B, T, N, A]`` and the
+        buffer's one-hot actions ``onehot [B, T, N, A]`` of the steps that have an action.
+        """
+        c, N = self.config, self.n_agents
+        raw = self.policy.forward_sequence(obs)
+        own = gumbel_softmax(masked_logits(raw, avail), c.gumbel_temperature, hard=True)
+        others = onehot if c.actor_others == "buffer" else own.detach()
+        eye = th.eye(N, device=self.device).view(N, N, 1)  # row i: agent i's own action comes from its policy
+        joint = (eye * own.unsqueeze(-3) + (1 - eye) * others.unsqueeze(-3)).flatten(-2)
+        q_pi = self.critic(self.critic_inputs(states, joint)).squeeze(-1)
+        available = avail.float()
+        reg = ((raw**2) * available).sum() / available.sum()
+        return -(q_pi * mask).sum() / mask.sum() + c.actor_reg * reg
 
     def train(self) -> float:
         c = self.config
@@ -125,14 +155,7 @@ class MADDPG(OffPolicyAlgorithm):
         critic_loss = (((q - targets) * mask) ** 2).sum() / mask.sum()
         self._clip_and_step(self.critic_optimizer, critic_loss, c.grad_norm_clip)
 
-        raw = self.policy.forward_sequence(obs[:, :-1])  # the last observation has no action
-        own = gumbel_softmax(masked_logits(raw, avail[:, :-1]), c.gumbel_temperature, hard=True)
-        eye = th.eye(N, device=dev).view(N, N, 1)  # row i: agent i's own action comes from its policy
-        joint = (eye * own.unsqueeze(-3) + (1 - eye) * onehot.unsqueeze(-3)).flatten(-2)
-        q_pi = self.critic(self.critic_inputs(states[:, :-1], joint)).squeeze(-1)
-        available = avail[:, :-1].float()
-        reg = ((raw**2) * available).sum() / available.sum()
-        actor_loss = -(q_pi * mask).sum() / mask.sum() + c.actor_reg * reg
+        actor_loss = self.actor_loss(obs[:, :-1], states[:, :-1], avail[:, :-1], onehot, mask)
         self._clip_and_step(self.actor_optimizer, actor_loss, c.grad_norm_clip)
 
         self.n_updates += 1

@@ -15,6 +15,22 @@ def categorical_actions(logits: np.ndarray, avail: np.ndarray, rng: np.random.Ge
     return (logits + rng.gumbel(size=logits.shape)).argmax(axis=-1)
 
 
+def with_random_actions(actions: np.ndarray, avail: np.ndarray, epsilon: float, rng: np.random.Generator) -> np.ndarray:
+    """``actions`` with each replaced, with probability ``epsilon``, by a uniformly random available action."""
+    if epsilon <= 0:
+        return actions
+    explore = rng.random(actions.shape) < epsilon
+    # a uniformly random available action: the argmax of random keys over the available ones
+    keys = np.where(avail, rng.random(avail.shape), -1.0)
+    return np.where(explore, keys.argmax(axis=-1), actions)
+
+
+def linear_epsilon(start: float, finish: float, anneal_time: int, timesteps: int) -> float:
+    """Epsilon annealed linearly from ``start`` to ``finish`` over ``anneal_time`` steps, then held."""
+    frac = min(timesteps / max(anneal_time, 1), 1.0)
+    return start + frac * (finish - start)
+
+
 def gumbel_softmax(
     logits: th.Tensor, temperature: float = 1.0, hard: bool = True, noise: th.Tensor | None = None
 ) -> th.Tensor:

@@ -14,17 +14,15 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from typing import Any
 
-import numpy as np
 import torch as th
 from torch import nn
 from torch.nn import functional as F
 
 from troupe_baselines.common.base_class import AlgorithmConfig, Episodes, MultiAgentAlgorithm
-from troupe_baselines.common.distributions import categorical_actions
 from troupe_baselines.common.networks import AgentNetwork, CriticNetwork
 from troupe_baselines.common.returns import lambda_returns, nstep_returns
+from troupe_baselines.common.stochastic_policy import StochasticPolicyMixin
 
 MASKED_LOGIT = -1e10
 
@@ -55,7 +53,7 @@ def masked_logits(logits: th.Tensor, avail: th.Tensor) -> th.Tensor:
     return logits.masked_fill(~avail, MASKED_LOGIT)
 
 
-class OnPolicyAlgorithm(MultiAgentAlgorithm):
+class OnPolicyAlgorithm(StochasticPolicyMixin, MultiAgentAlgorithm):
     """Decentralised stochastic actors and a critic; subclasses define ``critic_inputs``."""
 
     name = "on_policy"
@@ -95,18 +93,7 @@ class OnPolicyAlgorithm(MultiAgentAlgorithm):
     def _optimizers(self) -> dict[str, th.optim.Optimizer]:
         return {"actor": self.actor_optimizer, "critic": self.critic_optimizer}
 
-    # -------------------------------------------------------------- acting
-    def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
-        """A sample of the masked policy (Gumbel-max with the model's generator), or its mode when greedy."""
-        logits, hidden = self.policy.act(obs, hidden)
-        greedy = mode == "greedy" or (mode == "evaluate" and self.config.evaluation_greedy)
-        return categorical_actions(logits, avail, self.rng, sample=not greedy), hidden
-
     # -------------------------------------------------------------- learning
-    @property
-    def evaluation_deterministic(self) -> bool:
-        return self.config.evaluation_greedy
-
     def _learn_step(self) -> Episodes:
         episodes = self._collect("explore", segment=self.config.rollout_steps)
         self.logger.record("train/loss", self.train(episodes))

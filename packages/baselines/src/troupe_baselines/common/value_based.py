@@ -17,6 +17,7 @@ import numpy as np
 import torch as th
 from torch import nn
 
+from troupe_baselines.common.distributions import linear_epsilon, with_random_actions
 from troupe_baselines.common.networks import AgentNetwork
 from troupe_baselines.common.off_policy import OffPolicyAlgorithm, OffPolicyConfig
 
@@ -76,8 +77,7 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
     @property
     def epsilon(self) -> float:
         c = self.config
-        frac = min(self.num_timesteps / max(c.epsilon_anneal_time, 1), 1.0)
-        return c.epsilon_start + frac * (c.epsilon_finish - c.epsilon_start)
+        return linear_epsilon(c.epsilon_start, c.epsilon_finish, c.epsilon_anneal_time, self.num_timesteps)
 
     def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
         """Epsilon-greedy over the available actions (epsilon 0 when greedy, ``evaluation_epsilon`` in evaluations)."""
@@ -87,13 +87,7 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
 
     def _select(self, q: np.ndarray, avail: np.ndarray, epsilon: float) -> np.ndarray:
         """Epsilon-greedy over the available actions; ``q``/``avail`` are ``[env, agent, action]``."""
-        greedy = np.where(avail, q, -np.inf).argmax(axis=-1)
-        if epsilon <= 0:
-            return greedy
-        explore = self.rng.random(greedy.shape) < epsilon
-        # a uniformly random available action: the argmax of random keys over the available ones
-        keys = np.where(avail, self.rng.random(avail.shape), -1.0)
-        return np.where(explore, keys.argmax(axis=-1), greedy)
+        return with_random_actions(np.where(avail, q, -np.inf).argmax(axis=-1), avail, epsilon, self.rng)
 
     def _log_extra(self) -> None:
         super()._log_extra()
