@@ -1,7 +1,7 @@
 """Environment steps per second during training, beside EPyMARL's on the same task and machine.
 
 Runs each algorithm with EPyMARL's shipped hyperparameters (our defaults,
-except QMIX's agents, MLP there) on LBF
+except QMIX's agents, MLP there, and MADDPG's GRU config) on LBF
 8x8-2p-3f with one torch thread, learning included, and prints steps/s, the
 ratio to EPyMARL's figure measured on this kind of machine
 (``shared/reference/algorithms.md``) and the replay buffer's memory per
@@ -38,8 +38,22 @@ EPYMARL_STEPS_PER_SECOND = {
     "ippo": 897,
     "mappo": 874,
 }
-# EPyMARL's shipped configs, so that both sides run the same networks (our QMIX defaults to GRU agents)
-EPYMARL_CONFIG = {"iql": {}, "vdn": {}, "qmix": {"use_rnn": False, "hidden_dim": 64}}
+# EPyMARL's shipped configs, as measured, so that both sides run the same networks (our QMIX defaults
+# to GRU agents; our MADDPG to EPyMARL's first release, MLP actors and batch 16)
+EPYMARL_CONFIG = {
+    "iql": {},
+    "vdn": {},
+    "qmix": {"use_rnn": False, "hidden_dim": 64},
+    "maddpg": {
+        "use_rnn": True,
+        "batch_size": 32,
+        "target_update_interval": 200,
+        "learning_rate": 5e-4,
+        "standardise_rewards": True,
+        "epsilon_start": 0.0,
+        "epsilon_finish": 0.0,
+    },
+}
 
 
 def main(argv: list[str] | None = None) -> None:

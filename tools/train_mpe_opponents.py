@@ -32,6 +32,12 @@ HYPERPARAMETERS = {
     "hidden_dim": 64,
     "standardise_rewards": False,
     "buffer_size": 20_000,
+    # the MADDPG defaults of the session that made the shipped weights (the defaults changed since)
+    "learning_rate": 5e-4,
+    "batch_size": 32,
+    "target_update_interval": 200,
+    "epsilon_start": 0.0,
+    "epsilon_finish": 0.0,
 }
 
 

@@ -228,7 +228,8 @@ def test_maddpg_epsilon_greedy_exploration_as_the_papers_appendix_d():
     assert model.exploration_epsilon == pytest.approx(0.525)
     model.num_timesteps = 5000
     assert model.exploration_epsilon == pytest.approx(0.05)
-    assert small(MADDPG).exploration_epsilon == 0.0  # EPyMARL's MADDPG: the policy's own samples only
+    assert small(MADDPG).exploration_epsilon == 1.0  # the default anneals from 1, as appendix D
+    assert small(MADDPG, epsilon_start=0.0, epsilon_finish=0.0).exploration_epsilon == 0.0  # EPyMARL's: none
 
 
 # ----------------------------------------------------------------- repr

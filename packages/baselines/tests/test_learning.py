@@ -56,3 +56,21 @@ def test_ia2c_learns_from_rollout_segments(use_rnn):
     model.learn(30_000)
     trained = model.evaluate(small_lbf(), n_episodes=100, seed=12345)["mean_return"]
     assert trained > baseline + 0.15, (trained, baseline)
+
+
+@pytest.mark.slow
+def test_maddpg_learns_spread_with_its_defaults():
+    # random agents: about -700 per episode (team return); the default config passes -560 by 50k steps
+    env = troupe_envs.make("mpe/spread-v0")
+    rng, returns = np.random.default_rng(0), []
+    for ep in range(100):
+        env.reset(seed=1000 + ep)
+        total = 0.0
+        while env.agents:
+            _, rewards, _, _, _ = env.step({a: int(rng.integers(5)) for a in env.agents})
+            total += sum(rewards.values())
+        returns.append(total)
+    model = MADDPG(troupe_envs.make("mpe/spread-v0"), seed=0)
+    model.learn(50_000)
+    trained = model.evaluate(troupe_envs.make("mpe/spread-v0"), n_episodes=100, seed=12345)["mean_return"]
+    assert trained > np.mean(returns) + 100, (trained, np.mean(returns))

@@ -30,11 +30,23 @@ from troupe_baselines.common.stochastic_policy import StochasticPolicyMixin
 
 @dataclasses.dataclass
 class MADDPGConfig(OffPolicyConfig):
-    """Hyperparameters (EPyMARL's names and values); buffer and batch sizes count episodes."""
+    """Hyperparameters (EPyMARL's names); buffer and batch sizes count episodes.
 
+    The defaults are EPyMARL's first release (commit 4bcbb1c, the code of the
+    paper: MLP actors, batch 16, soft targets, rewards standardised per batch)
+    with two values from the paper's appendix D: learning rate 7e-4 (the top of
+    its range) and epsilon-greedy exploration from 1 to 0.05.  Later EPyMARL
+    configs (GRU actors, batch 32, hard targets every 200 updates) learn Spread
+    more slowly (see the README).
+    """
+
+    learning_rate: float = 7e-4
     buffer_size: int = 50_000
+    batch_size: int = 16
+    target_update_interval: float = 0.01
+    standardise_rewards: bool | str = "batch"
     hidden_dim: int = 128
-    use_rnn: bool = True
+    use_rnn: bool = False
     critic_inputs: str = "state"  # what the critics see beside the joint action: "state" or "observations" (joint)
     actor_reg: float = 0.001
     gumbel_temperature: float = 1.0
@@ -42,15 +54,15 @@ class MADDPGConfig(OffPolicyConfig):
     # (the current policies' Gumbel-softmax samples, without gradient, as EPyMARL's learner)
     actor_others: str = "buffer"
     evaluation_greedy: bool = False  # evaluations sample the policy, as EPyMARL's MADDPG (True: its argmax)
-    # exploring agents take a random action with this chance, annealed linearly (the paper's appendix D
-    # names epsilon-greedy exploration for MADDPG, from 1 to 0.05; EPyMARL's code has none: 0, 0)
-    epsilon_start: float = 0.0
-    epsilon_finish: float = 0.0
+    # exploring agents take a uniformly random action with this chance, annealed linearly over
+    # epsilon_anneal_time steps (the paper's appendix D; EPyMARL's code has none: 0 and 0)
+    epsilon_start: float = 1.0
+    epsilon_finish: float = 0.05
     epsilon_anneal_time: int = 50_000
 
 
 class MADDPG(StochasticPolicyMixin, OffPolicyAlgorithm):
-    """MADDPG with EPyMARL's defaults: GRU actors of 128 units, lr 5e-4, buffer 50000 episodes, batch 32."""
+    """MADDPG: MLP actors of 128 units, lr 7e-4, buffer 50000 episodes, batch 16, soft targets (tau 0.01)."""
 
     name = "maddpg"
     config_class = MADDPGConfig
