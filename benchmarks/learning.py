@@ -4,9 +4,12 @@
     python benchmarks/learning.py --algo vdn --steps 200000 --set learning_rate=0.001
 
 Evaluates every ``--eval-freq`` steps over ``--eval-episodes`` episodes (as
-each algorithm evaluates: value-based greedily, actor-critics by sampling
-their policy) and prints one row per seed and the mean +- std of the maximum
-return (the paper's metric) beside the paper's Table 3 value where it has one.
+each algorithm evaluates: value-based greedily, actor-critics and MADDPG by
+sampling their policy) and prints one row per seed and the mean +- std of the
+maximum return (the paper's metric) beside the paper's Table 3 value where it
+has one.  The best of many noisy evaluations overstates a run; with
+``--log-dir DIR --best-episodes 1000`` each seed's best model is kept and
+re-evaluated over 1000 episodes, as the paper's protocol does.
 """
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
-"""The main job of ``make demo`` runs end to end and writes a frame per task."""
+"""The main job of ``make demo`` and the benchmark scripts run end to end."""
 
 import importlib.util
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -33,3 +35,16 @@ def test_benchmark_runs_without_the_anchor(capsys):
     line = next(x for x in capsys.readouterr().out.splitlines() if "lbf/8x8-2p-3f-v0" in x)
     cells = [c.strip() for c in line.strip("|").split("|")]
     assert float(cells[1].replace(",", "")) > 0
+
+
+def test_learning_benchmark_re_evaluates_each_seeds_best_model(tmp_path, capsys):
+    learning = load(ROOT / "benchmarks" / "learning.py")
+    args = ["--algo", "maddpg", "--task", "mpe/spread-v0", "--steps", "400", "--seeds", "0", "--eval-freq", "200"]
+    learning.main([*args, "--eval-episodes", "2", "--best-episodes", "3", "--log-dir", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert (tmp_path / "maddpg-seed0" / "best_model.zip").is_file()
+    row = next(x for x in out.splitlines() if x.startswith("| 0 |"))
+    assert len(row.strip("|").split("|")) == 5  # seed, final, max, wall, the best model over 3 episodes
+    assert "best models over 3 episodes (the paper's protocol)" in out
+    with pytest.raises(SystemExit):
+        learning.main([*args, "--best-episodes", "3"])  # nowhere to keep the best models

@@ -9,7 +9,9 @@ maximises ``Q_i`` with its own action replaced by a straight-through
 Gumbel-softmax sample and the others' actions taken from the buffer (or, with
 ``actor_others="policy"``, sampled from their current policies), plus
 ``actor_reg`` times the squared logits.  Off-policy with whole episodes,
-target networks for actors and critics.
+target networks for actors and critics.  Exploring agents sample their policy
+and take a random action with a chance annealed from 1 to 0.05, as the paper's
+appendix D says.
 """
 
 from __future__ import annotations
@@ -32,8 +34,8 @@ from troupe_baselines.common.stochastic_policy import StochasticPolicyMixin
 class MADDPGConfig(OffPolicyConfig):
     """Hyperparameters (EPyMARL's names); buffer and batch sizes count episodes.
 
-    The defaults are EPyMARL's first release (commit 4bcbb1c, the code of the
-    paper: MLP actors, batch 16, soft targets, rewards standardised per batch)
+    The defaults are EPyMARL's first release (commit 4bcbb1c, published with
+    the paper: MLP actors, batch 16, soft targets, rewards standardised per batch)
     with two values from the paper's appendix D: learning rate 7e-4 (the top of
     its range) and epsilon-greedy exploration from 1 to 0.05.  Later EPyMARL
     configs (GRU actors, batch 32, hard targets every 200 updates) learn Spread
