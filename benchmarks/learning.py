@@ -9,7 +9,8 @@ sampling their policy) and prints one row per seed and the mean +- std of the
 maximum return (the paper's metric) beside the paper's Table 3 value where it
 has one.  The best of many noisy evaluations overstates a run; with
 ``--log-dir DIR --best-episodes 1000`` each seed's best model is kept and
-re-evaluated over 1000 episodes, as the paper's protocol does.
+re-evaluated over 1000 episodes, close to the paper's protocol (which takes
+one step for all seeds, the one with the best mean).
 """
 
 from __future__ import annotations
@@ -119,7 +120,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"\nmaximum return over seeds: {np.mean(maxima):.3f} +- {np.std(maxima):.3f}; paper (Table 3): {reference}")
     if reevaluated:
         spread = f"{np.mean(reevaluated):.3f} +- {np.std(reevaluated):.3f}"
-        print(f"best models over {args.best_episodes} episodes (the paper's protocol): {spread}")
+        print(f"best models over {args.best_episodes} episodes, each seed at its own best step: {spread}")
 
 
 if __name__ == "__main__":

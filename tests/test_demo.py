@@ -45,6 +45,6 @@ def test_learning_benchmark_re_evaluates_each_seeds_best_model(tmp_path, capsys)
     assert (tmp_path / "maddpg-seed0" / "best_model.zip").is_file()
     row = next(x for x in out.splitlines() if x.startswith("| 0 |"))
     assert len(row.strip("|").split("|")) == 5  # seed, final, max, wall, the best model over 3 episodes
-    assert "best models over 3 episodes (the paper's protocol)" in out
+    assert "best models over 3 episodes, each seed at its own best step" in out
     with pytest.raises(SystemExit):
         learning.main([*args, "--best-episodes", "3"])  # nowhere to keep the best models
