@@ -79,13 +79,13 @@ def main(argv: list[str] | None = None) -> None:
         help="re-evaluate each seed's best model over this many episodes (the paper: 1000; needs --log-dir)",
     )
     args = parser.parse_args(argv)
+    if args.best_episodes and args.log_dir is None:
+        parser.error("--best-episodes re-evaluates the saved best models: give --log-dir too")
     if args.steps is None:
         args.steps = 20_000_000 if args.algo in ON_POLICY else 2_000_000
     torch.set_num_threads(1)
     hyper = {k: parse_value(v) for k, _, v in (s.partition("=") for s in args.set)}
     print(f"{args.algo} on {args.task}, {args.steps} steps, hyperparameters {hyper or 'default'}\n")
-    if args.best_episodes and args.log_dir is None:
-        parser.error("--best-episodes re-evaluates the saved best models: give --log-dir too")
     best_column = f" best model over {args.best_episodes} episodes |" if args.best_episodes else ""
     print(f"| seed | final return | max return (step) | wall s |{best_column}")
     print("|---|---|---|---|" + ("---|" if args.best_episodes else ""))

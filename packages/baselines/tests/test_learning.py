@@ -11,8 +11,9 @@ def small_lbf():
     return troupe_envs.make("lbf/8x8-2p-3f-v0", field_size=5, max_num_food=2, max_cycles=25)
 
 
-def random_return(episodes=300):
-    env, rng, returns = small_lbf(), np.random.default_rng(0), []
+def random_return(make_env=small_lbf, episodes=300):
+    """The mean team return of uniformly random available actions."""
+    env, rng, returns = make_env(), np.random.default_rng(0), []
     for ep in range(episodes):
         _, infos = env.reset(seed=1000 + ep)
         total = 0.0
@@ -61,16 +62,11 @@ def test_ia2c_learns_from_rollout_segments(use_rnn):
 @pytest.mark.slow
 def test_maddpg_learns_spread_with_its_defaults():
     # random agents: about -700 per episode (team return); the default config passes -560 by 50k steps
-    env = troupe_envs.make("mpe/spread-v0")
-    rng, returns = np.random.default_rng(0), []
-    for ep in range(100):
-        env.reset(seed=1000 + ep)
-        total = 0.0
-        while env.agents:
-            _, rewards, _, _, _ = env.step({a: int(rng.integers(5)) for a in env.agents})
-            total += sum(rewards.values())
-        returns.append(total)
-    model = MADDPG(troupe_envs.make("mpe/spread-v0"), seed=0)
+    def spread():
+        return troupe_envs.make("mpe/spread-v0")
+
+    baseline = random_return(spread, episodes=100)
+    model = MADDPG(spread(), seed=0)
     model.learn(50_000)
-    trained = model.evaluate(troupe_envs.make("mpe/spread-v0"), n_episodes=100, seed=12345)["mean_return"]
-    assert trained > np.mean(returns) + 100, (trained, np.mean(returns))
+    trained = model.evaluate(spread(), n_episodes=100, seed=12345)["mean_return"]
+    assert trained > baseline + 100, (trained, baseline)
