@@ -5,9 +5,19 @@
 >>> table = max_returns(runs)                   # {(task, algorithm): Estimate(mean, std, ...)}
 """
 
-from troupe_metrics.readers import FORMATS, LogFormatError, load_runs
+from troupe_metrics.readers import FORMATS, DuplicateRunWarning, LogFormatError, load_runs
 from troupe_metrics.runs import Curve, EpisodeReturns, Run, RunSet
 
 __version__ = "0.1.0"
 
-__all__ = ["FORMATS", "Curve", "EpisodeReturns", "LogFormatError", "Run", "RunSet", "__version__", "load_runs"]
+__all__ = [
+    "FORMATS",
+    "Curve",
+    "DuplicateRunWarning",
+    "EpisodeReturns",
+    "LogFormatError",
+    "Run",
+    "RunSet",
+    "__version__",
+    "load_runs",
+]

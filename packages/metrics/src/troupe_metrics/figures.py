@@ -41,6 +41,8 @@ def training_curves(runs: RunSet, task: str, metric: str = "return", path: str |
     fig, ax = plt.subplots(figsize=(6, 4))
     for algorithm, group in runs.filter(task=task).group_by("algorithm").items():
         grid, values = align([r.curve(metric) for r in group])
+        logged = ~np.isnan(values).all(axis=0)  # grid points some seed logged near (all, for evaluation steps)
+        grid, values = grid[logged], values[:, logged]
         mean = np.nanmean(values, axis=0)
         lo, hi = (
             (mean - np.nanstd(values, axis=0), mean + np.nanstd(values, axis=0))
@@ -60,7 +62,8 @@ def normalised_returns_bars(estimates: Mapping[tuple[str, str], Estimate], path:
     plt = _plt()
     envs = list(dict.fromkeys(e for e, _ in estimates))
     algos = list(dict.fromkeys(a for _, a in estimates))
-    fig, ax = plt.subplots(figsize=(1.5 + 1.2 * len(envs) * max(1, len(algos)) / 4, 4))
+    # the bars take 1.5 + 1.2 inches per four bars, the legend (right of the axes, covering nothing) 1.5 inches
+    fig, ax = plt.subplots(figsize=(3 + 1.2 * len(envs) * max(1, len(algos)) / 4, 4))
     width = 0.8 / max(len(algos), 1)
     for j, algo in enumerate(algos):
         xs = [i + j * width for i, env in enumerate(envs) if (env, algo) in estimates]
@@ -68,8 +71,9 @@ def normalised_returns_bars(estimates: Mapping[tuple[str, str], Estimate], path:
         stds = [estimates[(env, algo)].std for env in envs if (env, algo) in estimates]
         ax.bar(xs, means, width, yerr=stds, label=algo, capsize=2)
     ax.set_xticks([i + 0.4 - width / 2 for i in range(len(envs))], [e.upper() for e in envs])
-    ax.set(ylabel="normalised average return", ylim=(0, 1.05))
-    ax.legend(frameon=False, ncol=min(len(algos), 4), fontsize="small")
+    ax.set(xlabel="environment", ylabel="normalised average return", ylim=(0, 1.05))
+    ax.legend(frameon=False, fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -98,13 +102,20 @@ def ranking_bars(
 
 
 def interval_plot(
-    points: Mapping[str, np.ndarray], intervals: Mapping[str, np.ndarray], metric_names: Sequence[str], path=None
+    points: Mapping[str, np.ndarray],
+    intervals: Mapping[str, np.ndarray],
+    metric_names: Sequence[str],
+    path=None,
+    xlabel: str = "normalised score",
 ):
-    """Point estimates and intervals per algorithm for each aggregate (rliable's ``plot_interval_estimates``)."""
+    """Point estimates and intervals per algorithm for each aggregate (rliable's ``plot_interval_estimates``).
+
+    ``xlabel`` names the scores the aggregates were computed on; every panel's x axis shows it.
+    """
     plt = _plt()
     algos = list(points)
     fig, axes = plt.subplots(
-        1, len(metric_names), figsize=(3 * len(metric_names), 0.5 + 0.45 * len(algos)), squeeze=False
+        1, len(metric_names), figsize=(3 * len(metric_names), 1.0 + 0.45 * len(algos)), squeeze=False
     )
     for m, (ax, name) in enumerate(zip(axes[0], metric_names)):
         for i, algo in enumerate(algos):
@@ -112,7 +123,7 @@ def interval_plot(
             ax.barh(i, hi - lo, left=lo, height=0.6, alpha=0.6)
             ax.vlines(points[algo][m], i - 0.3, i + 0.3, color="k")
         ax.set_yticks(range(len(algos)), algos if m == 0 else [""] * len(algos))
-        ax.set_title(name)
+        ax.set(title=name, xlabel=xlabel)
     fig.tight_layout()
     return _save(fig, path)
 

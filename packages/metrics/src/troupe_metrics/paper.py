@@ -18,6 +18,7 @@ Standard deviations are population ones (``ddof=0``), as numpy's default.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -55,7 +56,8 @@ def best_configuration(runs: RunSet, metric: str = "return") -> tuple[str, float
     best: tuple[float, str, float, RunSet] | None = None
     for cid, group in runs.group_by("config_id").items():
         grid, values = align([r.curve(metric) for r in group])
-        with np.errstate(all="ignore"):
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a grid point no seed logged near: NaN, skipped below
             means = np.nanmean(values, axis=0) if values.size else np.array([])
         if not np.isfinite(means).any():
             continue

@@ -1,4 +1,4 @@
-"""Writing runs: long CSV (readable back by the ``csv`` reader) and marl-eval JSON.
+"""Writing runs: long CSV (readable back by the ``csv`` reader) and marl-eval JSON; the report marker.
 
 Files are written atomically: to a temporary file beside the target, then renamed.
 """
@@ -15,6 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from troupe_metrics.runs import Run
+
+# written into every folder ``troupe-metrics report --out`` fills; run discovery skips such folders
+REPORT_MARKER = ".troupe-metrics-report"
 
 
 def _atomic_write(path: Path, text: str) -> Path:
@@ -80,3 +83,8 @@ def write_marl_eval(
             seed = f"seed_{run.seed}"
             data.setdefault(run.env or "env", {}).setdefault(run.task, {}).setdefault(run.algorithm, {})[seed] = steps
     return _atomic_write(Path(path), json.dumps(data, indent=1))
+
+
+def mark_report_folder(folder: str | os.PathLike[str]) -> Path:
+    """Write the :data:`REPORT_MARKER` file that tells :func:`~troupe_metrics.load_runs` a folder is a report."""
+    return _atomic_write(Path(folder) / REPORT_MARKER, "written by troupe-metrics report; its CSVs are not logs\n")

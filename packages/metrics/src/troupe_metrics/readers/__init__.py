@@ -18,6 +18,6 @@ Canonical curve names: ``return`` (evaluation return), ``win_rate`` and
 """
 
 from troupe_metrics.readers.auto import FORMATS, load_runs
-from troupe_metrics.readers.errors import LogFormatError
+from troupe_metrics.readers.errors import DuplicateRunWarning, LogFormatError
 
-__all__ = ["FORMATS", "LogFormatError", "load_runs"]
+__all__ = ["FORMATS", "DuplicateRunWarning", "LogFormatError", "load_runs"]

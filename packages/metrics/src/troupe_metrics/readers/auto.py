@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Iterable
 from pathlib import Path
 
 from troupe_metrics.readers import marl_eval, sacred, sb3, table, tensorboard
 from troupe_metrics.readers.common import add_curve, read_json, seed_from_path
-from troupe_metrics.readers.errors import LogFormatError
+from troupe_metrics.readers.errors import DuplicateRunWarning, LogFormatError
 from troupe_metrics.runs import Curve, EpisodeReturns, Run, RunSet
+from troupe_metrics.writers import REPORT_MARKER
 
 FORMATS = ("auto", "sacred", "sb3", "tensorboard", "marl-eval", "csv")
 _SB3_NAMES = ("progress.csv", "progress.json", "evaluations.npz")  # also troupe-baselines run folders
@@ -34,6 +36,7 @@ def load_runs(
     algorithm: str | None = None,
     task: str | None = None,
     seed: int | str | None = None,
+    exclude: Iterable[str | os.PathLike[str]] = (),
 ) -> RunSet:
     """Every run found under ``paths`` (files or folders, searched recursively).
 
@@ -41,19 +44,32 @@ def load_runs(
     ``"auto"`` to detect it per file.  ``algorithm``, ``task`` and ``seed``
     fill in what a format does not record (SB3 and TensorBoard logs) and
     override it otherwise.
+
+    The search leaves out the folders in ``exclude`` and every folder holding
+    :data:`~troupe_metrics.writers.REPORT_MARKER` (a ``troupe-metrics report``
+    output).  Runs with the same algorithm, task, seed and configuration (a
+    copied or resumed run folder) are read once: the one logged to the latest
+    step is kept, and a :class:`DuplicateRunWarning` names both paths.
     """
     if format not in FORMATS:
         raise ValueError(f"unknown format {format!r}; formats are {FORMATS}")
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
+    skip = frozenset(Path(p).resolve() for p in exclude)
     runs: list[Run] = []
     for raw in paths:
         path = Path(raw)
         if not path.exists():
-            raise LogFormatError(path, "does not exist")
-        found = _load(path, format)
+            raise LogFormatError(path, "does not exist; check the path")
+        if _is_report(path):
+            raise LogFormatError(
+                path, f"is a troupe-metrics report (it holds {REPORT_MARKER}), not logs; give its runs.csv to read it"
+            )
+        found = _load(path, format, skip)
         if not found:
-            raise LogFormatError(path, f"holds no logs in a known format ({', '.join(FORMATS[1:])})")
+            known = f"logs in a known format ({', '.join(FORMATS[1:])})" if format == "auto" else f"{format} logs"
+            other = "" if format == "auto" else ", or another format"
+            raise LogFormatError(path, f"holds no {known}; give the folder your tool wrote its runs to{other}")
         runs.extend(found)
     for run in runs:
         if algorithm is not None:
@@ -64,10 +80,41 @@ def load_runs(
             run.__post_init__()
         if seed is not None:
             run.seed = seed
-    return RunSet(runs)
+    return RunSet(_drop_duplicates(runs))
 
 
-def _load(path: Path, fmt: str) -> list[Run]:
+def _is_report(path: Path) -> bool:
+    return (path / REPORT_MARKER).is_file()
+
+
+def _drop_duplicates(runs: list[Run]) -> list[Run]:
+    """One run per (algorithm, task, seed, configuration): the one logged to the latest step, else the first found."""
+    kept: dict[tuple, Run] = {}
+    for run in runs:
+        first = kept.setdefault(_identity(run), run)
+        if first is run:
+            continue
+        keep, drop = (run, first) if _last_step(run) > _last_step(first) else (first, run)
+        kept[_identity(run)] = keep
+        warnings.warn(
+            f"{first.source} and {run.source} are the same run ({run.algorithm} on {run.task}, seed {run.seed!r}, "
+            f"same configuration; a copy or a resumed folder?): using {keep.source} (logged to step "
+            f"{_last_step(keep):g}) and leaving out {drop.source}; move the copy away to silence this",
+            DuplicateRunWarning,
+            stacklevel=3,
+        )
+    return [run for run in runs if kept[_identity(run)] is run]
+
+
+def _identity(run: Run) -> tuple:
+    return (run.algorithm, run.task, run.seed, run.config_id)
+
+
+def _last_step(run: Run) -> float:
+    return max((float(c.steps[-1]) for c in run.curves.values() if len(c)), default=float("-inf"))
+
+
+def _load(path: Path, fmt: str, skip: frozenset[Path]) -> list[Run]:
     if path.is_file():
         return _load_file(path, fmt)
     if fmt in ("auto", "sacred") and sacred.is_sacred_run(path):
@@ -91,7 +138,8 @@ def _load(path: Path, fmt: str) -> list[Run]:
             elif p.suffix == ".csv" and fmt in ("auto", "csv"):
                 runs.extend(table.read_table(p))
     for sub in sorted(p for p in path.iterdir() if p.is_dir() and not p.name.startswith((".", "_"))):
-        runs.extend(_load(sub, fmt))
+        if not _is_report(sub) and sub.resolve() not in skip:
+            runs.extend(_load(sub, fmt, skip))
     return runs
 
 

@@ -1,4 +1,4 @@
-"""The error every reader raises for a file it cannot use."""
+"""The error every reader raises for a file it cannot use, and the warning for a run found twice."""
 
 from __future__ import annotations
 
@@ -12,3 +12,7 @@ class LogFormatError(ValueError):
         self.path = str(path)
         self.problem = problem
         super().__init__(f"{self.path}: {problem}")
+
+
+class DuplicateRunWarning(UserWarning):
+    """Two runs have the same algorithm, task, seed and configuration; :func:`load_runs` keeps one."""
