@@ -54,15 +54,16 @@ def test_train_resume_and_evaluate(tmp_path, capsys):
     assert (tmp_path / "episode.gif").read_bytes()[:6] in (b"GIF87a", b"GIF89a")
 
 
-def test_bad_arguments_are_explained(tmp_path):
-    with pytest.raises(SystemExit, match="give --algo and --env"):
-        train_main(["--no-progress"])
-    with pytest.raises(SystemExit, match="unknown hyperparameter"):
-        train_main(["--algo", "qmix", "--out", str(tmp_path), *SMALL, "--set", "lr=1"])
-    with pytest.raises(KeyError, match="unknown task"):
-        train_main(["--algo", "qmix", "--env", "lbf/nope-v0", "--out", str(tmp_path)])
-    with pytest.raises(SystemExit, match="not a run folder"):
-        train_main(["--resume", str(tmp_path)])
+def test_bad_arguments_are_explained(tmp_path, capsys):
+    def refused(args):
+        assert train_main(args) == 2
+        return capsys.readouterr().err
+
+    assert "give --algo and --env" in refused(["--no-progress"])
+    assert "unknown hyperparameter" in refused(["--algo", "qmix", "--out", str(tmp_path), *SMALL, "--set", "lr=1"])
+    assert "unknown task" in refused(["--algo", "qmix", "--env", "lbf/nope-v0", "--out", str(tmp_path)])
+    assert "not a run folder" in refused(["--resume", str(tmp_path)])
+    assert not list(tmp_path.iterdir())
 
 
 def test_set_values_are_parsed():
@@ -127,8 +128,7 @@ def test_env_given_as_module_callable(tmp_path):
     assert train_main(args) == 0
     info = json.loads(next(tmp_path.glob("vdn-*/run.json")).read_text())
     assert info["env"] == "troupe_envs.lbf_v0:parallel_env"
-    with pytest.raises(SystemExit, match="cannot load env"):
-        train_main(["--algo", "vdn", "--env", "no_such_module:make", "--out", str(tmp_path)])
+    assert train_main(["--algo", "vdn", "--env", "no_such_module:make", "--out", str(tmp_path)]) == 2
 
 
 @pytest.mark.parametrize("algo", ["mappo", "maddpg"])

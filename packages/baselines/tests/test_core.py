@@ -227,7 +227,7 @@ def test_train_every_spaces_the_updates():
     assert every_one == episodes - 3  # one per episode once 4 are stored
     episodes, every_five = updates(5)
     assert every_five == len([k for k in range(4, episodes + 1) if k % 5 == 0])
-    with pytest.raises(ValueError, match="train_every counts episodes"):
+    with pytest.raises(ValueError, match="train_every must be an integer >= 1"):
         VDN(small_lbf(), train_every=0)
 
 
@@ -384,21 +384,93 @@ def test_sb3_logger_outputs_and_stopping_on_a_reward_threshold(tmp_path):
     assert rows and all(r["time/fps"] > 0 for r in rows if "time/fps" in r)
 
 
-def test_collection_runs_numpy_blas_on_one_thread():
+@pytest.mark.parametrize("n_threads", [1, 2])
+def test_learn_and_evaluate_run_torch_and_blas_on_n_threads_and_restore_them(n_threads):
     from stable_baselines3.common.callbacks import BaseCallback
     from threadpoolctl import threadpool_info, threadpool_limits
 
-    def blas_threads():
-        return {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+    def threads():
+        blas = {i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+        return blas, th.get_num_threads()
 
     class Probe(BaseCallback):
         seen: set = set()  # noqa: RUF012
 
         def _on_step(self):
-            Probe.seen |= blas_threads()
+            blas, torch_threads = threads()
+            Probe.seen |= {(b, torch_threads) for b in blas}
             return True
 
-    with threadpool_limits(limits=2, user_api="blas"):
-        VDN(small_lbf(), seed=0, batch_size=4).learn(100, callback=Probe())
-        assert Probe.seen == {1}  # inside learn: one thread (a busy second core would stall every step)
-        assert blas_threads() == {2}  # restored afterwards
+    before = th.get_num_threads()
+    th.set_num_threads(3)
+    try:
+        with threadpool_limits(limits=3, user_api="blas"):
+            model = VDN(small_lbf(), seed=0, batch_size=4, n_threads=n_threads)
+            model.learn(100, callback=Probe())
+            assert Probe.seen == {(n_threads, n_threads)}  # one by default: a busy second core stalls every step
+            assert threads() == ({3}, 3)  # restored afterwards
+            model.evaluate(small_lbf(), 1)
+            assert threads() == ({3}, 3)
+    finally:
+        th.set_num_threads(before)
+    with pytest.raises(ValueError, match="n_threads"):
+        VDN(small_lbf(), n_threads=0)
+
+
+def test_progress_bar_stays_within_its_total_and_tables_print_above_it(monkeypatch):
+    import io
+
+    terminal = io.StringIO()  # stdout and stderr on one terminal, as a user sees them
+    monkeypatch.setattr("sys.stdout", terminal)
+    monkeypatch.setattr("sys.stderr", terminal)
+    model = VDN(small_lbf(), seed=0, batch_size=4, verbose=1)
+    model.learn(130, progress_bar=True, log_interval=1)  # episodes of up to 50 steps overshoot 130
+    assert model.num_timesteps > 130
+
+    def shown(line: str) -> str:  # what a terminal shows of a line that carriage returns overwrite
+        visible = ""
+        for part in line.split("\r"):
+            visible = part + visible[len(part) :]
+        return visible.rstrip()
+
+    lines = [shown(line) for line in terminal.getvalue().split("\n")]
+    bar_lines = [line for line in lines if line.startswith("vdn:")]
+    assert bar_lines and "130/130" in bar_lines[-1] and f"{model.num_timesteps}step" not in terminal.getvalue()
+    table_lines = [line for line in lines if "-----" in line or "|    " in line]
+    assert table_lines and all(line[0] in "|-" for line in table_lines), lines  # no bar mixed into a table line
+
+
+def test_python_api_refuses_nonsense_counts_and_a_mismatched_evaluation_env(tmp_path):
+    from troupe_baselines.common.callbacks import CheckpointCallback, EvalCallback
+
+    model = VDN(small_lbf(), seed=0, batch_size=4)
+    with pytest.raises(ValueError, match="total_timesteps must be an integer >= 0, got -100"):
+        model.learn(-100)
+    with pytest.raises(TypeError, match="total_timesteps"):
+        model.learn(2.5)
+    with pytest.raises(ValueError, match="n_episodes must be an integer >= 1, got 0"):
+        model.evaluate(small_lbf(), n_episodes=0)
+    with pytest.raises(ValueError, match="the evaluation env: was trained on"):
+        model.evaluate(troupe_envs.make("lbf/8x8-2p-3f-v0"), n_episodes=1)  # other observation sizes
+    with pytest.raises(ValueError, match="n_eval_episodes must be an integer >= 1, got 0"):
+        EvalCallback(small_lbf(), n_eval_episodes=0)
+    with pytest.raises(ValueError, match="eval_freq"):
+        EvalCallback(small_lbf(), eval_freq=-5)
+    with pytest.raises(ValueError, match="save_freq"):
+        CheckpointCallback(-1, tmp_path)
+
+
+def test_a_model_file_with_refused_hyperparameters_is_a_model_file_error(tmp_path):
+    path = VDN(small_lbf(), seed=0, batch_size=4).save(tmp_path / "vdn.zip")
+    with zipfile.ZipFile(path) as archive:
+        members = {name: archive.read(name) for name in archive.namelist()}
+    import json as jsonlib
+
+    metadata = jsonlib.loads(members["metadata.json"])
+    metadata["hyperparameters"]["gamma"] = 2.0  # as an edited or foreign file might hold
+    members["metadata.json"] = jsonlib.dumps(metadata).encode()
+    with zipfile.ZipFile(path, "w") as archive:
+        for name, data in members.items():
+            archive.writestr(name, data)
+    with pytest.raises(ModelFileError, match=r"refuses.*gamma"):
+        VDN.load(path)

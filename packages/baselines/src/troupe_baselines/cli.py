@@ -8,92 +8,80 @@
 A run folder holds ``run.json`` (what was trained, with which hyperparameters),
 ``progress.csv`` (SB3 logger), ``evaluations.npz`` (SB3 layout), ``best_model.zip``,
 ``final_model.zip`` and ``checkpoints/last.zip`` (resumable); ``troupe-metrics`` reads it.
+A refused input is one line on stderr and exit status 2, before anything is
+written (see :mod:`troupe_baselines.cli_input`).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import importlib
-import json
-import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
-from stable_baselines3.common.logger import configure
 
 import troupe_baselines
 from troupe_baselines import ALGORITHMS
+from troupe_baselines.cli_input import (
+    REFUSED,
+    OneLineParser,
+    UsageError,
+    at_least,
+    check_unchanged,
+    hyperparameters,
+    log_formats,
+    make_env_factory,
+    model_to_evaluate,
+    parse_value,
+    read_run_info,
+    refuse,
+    require_pillow,
+)
+from troupe_baselines.common.base_class import MultiAgentAlgorithm
 from troupe_baselines.common.callbacks import CheckpointCallback, EvalCallback
+from troupe_baselines.common.io import atomic_write, atomic_write_json
+from troupe_baselines.common.logger import LOG_FORMATS, configure_logger
+from troupe_baselines.common.save_util import ModelFileError, load_model
 
+__all__ = ["eval_main", "make_env_factory", "parse_value", "train_main"]
 
-def make_env_factory(spec: str, env_kwargs: dict[str, Any] | None = None, render_mode: str | None = None):
-    """``spec`` is a troupe_envs task id or ``module:callable`` returning a PettingZoo ParallelEnv."""
-    kwargs = dict(env_kwargs or {})
-    if ":" in spec and "/" not in spec.split(":", 1)[0]:
-        module, _, attr = spec.partition(":")
-        try:
-            fn = getattr(importlib.import_module(module), attr)
-        except (ImportError, AttributeError) as err:
-            raise SystemExit(
-                f"troupe-train: cannot load env {spec!r} ({err}); give a troupe_envs id or module:callable"
-            ) from None
-        return lambda: fn(**kwargs, **({"render_mode": render_mode} if render_mode else {}))
-    try:
-        import troupe_envs
-    except ImportError:
-        raise SystemExit("troupe-train: --env names a troupe_envs task but troupe-envs is not installed") from None
-    troupe_envs.spec(spec)  # raises with the list of tasks when unknown
-    return lambda: troupe_envs.make(spec, render_mode=render_mode, **kwargs)
-
-
-def parse_value(text: str) -> Any:
-    """A ``--set`` value: JSON (numbers, true/false, null, lists), Python's True/False/None, else the string."""
-    python = {"True": True, "False": False, "None": None}
-    if text in python:
-        return python[text]
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
-
-
-def _hyperparameters(args: argparse.Namespace, config_class: type) -> dict[str, Any]:
-    values: dict[str, Any] = {}
-    if args.config:
-        import yaml
-
-        with open(args.config) as fh:
-            loaded = yaml.safe_load(fh) or {}
-        if not isinstance(loaded, dict):
-            raise SystemExit(f"troupe-train: {args.config} must hold a mapping of hyperparameters")
-        values.update(loaded)
-    for item in args.set or []:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise SystemExit(f"troupe-train: --set takes key=value, got {item!r}")
-        values[key.strip()] = parse_value(value.strip())
-    known = {f.name for f in dataclasses.fields(config_class)}
-    unknown = sorted(set(values) - known)
-    if unknown:
-        raise SystemExit(f"troupe-train: unknown hyperparameter(s) {unknown}; they are {sorted(known)}")
-    return values
+# the values of the settings a new run takes when not given; a resumed run takes them from run.json
+TRAIN_DEFAULTS: dict[str, Any] = {
+    "timesteps": 2_000_000,
+    "seed": 0,
+    "eval_freq": 50_000,
+    "eval_episodes": 100,
+    "checkpoint_freq": 100_000,
+    "out": Path("runs"),
+    "log_formats": "stdout,csv",
+}
 
 
 def train_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="troupe-train", description="Train a multi-agent algorithm on a PettingZoo env.")
+    p = OneLineParser(prog="troupe-train", description="Train a multi-agent algorithm on a PettingZoo env.")
     p.add_argument("--algo", choices=sorted(ALGORITHMS), help="algorithm")
     p.add_argument("--env", help="troupe_envs task id (e.g. lbf/8x8-2p-3f-v0) or module:callable")
-    p.add_argument("--timesteps", type=int, default=2_000_000, help="environment steps to train (default 2M)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--eval-freq", type=int, default=50_000, help="evaluate every N steps (default 50000)")
-    p.add_argument("--eval-episodes", type=int, default=100, help="episodes per evaluation (default 100)")
-    p.add_argument("--checkpoint-freq", type=int, default=100_000, help="resumable checkpoint every N steps")
-    p.add_argument("--out", type=Path, default=Path("runs"), help="parent folder of the run folder (default runs/)")
+    p.add_argument(
+        "--timesteps",
+        type=at_least(1),
+        help="environment steps to train (default 2M); with --resume, the run's new budget",
+    )
+    p.add_argument("--seed", type=at_least(0), help="random seed (default 0)")
+    p.add_argument(
+        "--eval-freq", type=at_least(0), help="evaluate every N steps (default 50000; 0: at the start and end only)"
+    )
+    p.add_argument("--eval-episodes", type=at_least(1), help="episodes per evaluation (default 100)")
+    p.add_argument(
+        "--checkpoint-freq",
+        type=at_least(0),
+        help="resumable checkpoint every N steps (default 100000; 0: at the end only)",
+    )
+    p.add_argument("--out", type=Path, help="parent folder of the run folder (default runs/)")
     p.add_argument("--config", help="YAML file of hyperparameters (overrides the algorithm's defaults)")
     p.add_argument(
         "--set", action="append", metavar="KEY=VALUE", help="one hyperparameter, e.g. --set learning_rate=1e-3"
@@ -101,62 +89,40 @@ def train_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--resume", type=Path, metavar="RUN", help="continue the run in this folder from its last checkpoint"
     )
-    p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    p.add_argument("--threads", type=at_least(1), default=1, help="torch threads (default 1)")
     p.add_argument(
         "--log-formats",
-        default="stdout,csv",
-        help="SB3 logger outputs: any of stdout, csv, json, log, tensorboard (needs tensorboard) (default stdout,csv)",
+        help=f"SB3 logger outputs: any of {', '.join(LOG_FORMATS)} (tensorboard needs the tensorboard package) "
+        "(default stdout,csv; a resumed run keeps its own)",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
 
+class _Run(NamedTuple):
+    """A checked training run: the model, its env factory, its folder and run.json (nothing is written yet)."""
+
+    model: MultiAgentAlgorithm
+    factory: Callable[[], Any]
+    folder: Path
+    info: dict[str, Any]
+
+
 def train_main(argv: list[str] | None = None) -> int:
     args = train_parser().parse_args(argv)
     th.set_num_threads(args.threads)
-    if args.resume:
-        run_dir = args.resume
-        try:
-            info = json.loads((run_dir / "run.json").read_text())
-        except (OSError, json.JSONDecodeError) as err:
-            raise SystemExit(f"troupe-train: {run_dir} is not a run folder ({err})") from None
-        cls = ALGORITHMS[info["algorithm"]]
-        factory = make_env_factory(info["env"])
-        checkpoint = run_dir / "checkpoints" / "last.zip"
-        if not checkpoint.exists():
-            raise SystemExit(f"troupe-train: {checkpoint} is missing; nothing to resume")
-        model = cls.load_checkpoint(checkpoint, env=[factory for _ in range(info["hyperparameters"]["n_envs"])])
-        total = info["timesteps"]
-        args.eval_freq, args.eval_episodes = info["eval_freq"], info["eval_episodes"]
-        args.checkpoint_freq = info["checkpoint_freq"]
-    else:
-        if not args.algo or not args.env:
-            raise SystemExit("troupe-train: give --algo and --env (or --resume RUN)")
-        cls = ALGORITHMS[args.algo]
-        hyper = _hyperparameters(args, cls.config_class)
-        factory = make_env_factory(args.env)
-        n_envs = hyper.get("n_envs", cls.defaults.get("n_envs", cls.config_class.n_envs))
-        model = cls([factory for _ in range(n_envs)], seed=args.seed, **hyper)
-        safe_env = args.env.replace("/", "_").replace(":", "_")
-        run_dir = args.out / f"{args.algo}-{safe_env}-seed{args.seed}"
-        if run_dir.exists() and any(run_dir.iterdir()):
-            run_dir = args.out / f"{run_dir.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-        run_dir.mkdir(parents=True, exist_ok=True)
-        total = args.timesteps
-        info = {
-            "troupe_baselines_version": troupe_baselines.__version__,
-            "algorithm": cls.name,
-            "env": args.env,
-            "task": args.env,
-            "seed": args.seed,
-            "timesteps": total,
-            "eval_freq": args.eval_freq,
-            "eval_episodes": args.eval_episodes,
-            "checkpoint_freq": args.checkpoint_freq,
-            "hyperparameters": dataclasses.asdict(model.config),
-        }
-        _write_json(run_dir / "run.json", info)
-    model.set_logger(configure(str(run_dir), [f.strip() for f in args.log_formats.split(",") if f.strip()]))
+    try:  # every input is checked here, before the run folder is made or changed
+        run = _resumed_run(args) if args.resume else _new_run(args)
+    except REFUSED as err:
+        return refuse("troupe-train", err)
+    if run is None:
+        return 0
+    model, factory, run_dir, info = run
+    cls, total, formats = type(model), info["timesteps"], info["log_formats"]
+    args.eval_freq, args.eval_episodes = info["eval_freq"], info["eval_episodes"]
+    args.checkpoint_freq = info["checkpoint_freq"]
+    atomic_write_json(run_dir / "run.json", info)
+    model.set_logger(configure_logger(run_dir, formats, resume_step=model.num_timesteps if args.resume else None))
     evaluation = EvalCallback(
         factory(), args.eval_freq, args.eval_episodes, log_path=run_dir, best_model_save_path=run_dir
     )
@@ -171,6 +137,7 @@ def train_main(argv: list[str] | None = None) -> int:
     model.save(run_dir / "final_model.zip")
     if not evaluation.timesteps or evaluation.timesteps[-1] != model.num_timesteps:
         evaluation.evaluate()
+    atomic_write_json(run_dir / "run.json", {**info, "finished": True, "num_timesteps": model.num_timesteps})
     elapsed = time.perf_counter() - start
     results = [float(np.mean(r)) for r in evaluation.results]
     print(
@@ -182,38 +149,106 @@ def train_main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _new_run(args: argparse.Namespace) -> _Run:
+    """A new run of ``--algo`` on ``--env``, checked and built; its folder is only named."""
+    for name, value in TRAIN_DEFAULTS.items():
+        if getattr(args, name) is None:
+            setattr(args, name, value)
+    if not args.algo or not args.env:
+        raise UsageError("give --algo and --env (or --resume RUN)")
+    if args.out.exists() and not args.out.is_dir():
+        raise UsageError(f"--out {args.out} is a file; give the folder to make the run folder in")
+    formats = log_formats(args.log_formats)
+    cls = ALGORITHMS[args.algo]
+    hyper = hyperparameters(args.config, args.set, cls.config_class)
+    n_envs = cls.config_class(**{**cls.defaults, **hyper}).n_envs  # checks the values before any env is made
+    factory = make_env_factory(args.env)
+    model = cls([factory for _ in range(n_envs)], seed=args.seed, n_threads=args.threads, **hyper)
+    safe_env = args.env.replace("/", "_").replace(":", "_")
+    run_dir = args.out / f"{args.algo}-{safe_env}-seed{args.seed}"
+    if run_dir.exists() and any(run_dir.iterdir()):
+        run_dir = args.out / f"{run_dir.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    info = {
+        "troupe_baselines_version": troupe_baselines.__version__,
+        "algorithm": cls.name,
+        "env": args.env,
+        "task": args.env,
+        "seed": args.seed,
+        "timesteps": args.timesteps,
+        "eval_freq": args.eval_freq,
+        "eval_episodes": args.eval_episodes,
+        "checkpoint_freq": args.checkpoint_freq,
+        "log_formats": formats,
+        "hyperparameters": dataclasses.asdict(model.config),
+    }
+    return _Run(model, factory, run_dir, info)
+
+
+def _resumed_run(args: argparse.Namespace) -> _Run | None:
+    """The run in ``--resume``'s folder from its last checkpoint; ``None`` if it finished and no more is asked.
+
+    ``--timesteps`` sets a new budget; ``--log-formats`` replaces the run's
+    formats; the other settings of run.json may be repeated but not changed.
+    """
+    run_dir = args.resume
+    info = read_run_info(run_dir)
+    check_unchanged(args, info)
+    notes = []
+    stored = info.get("log_formats", TRAIN_DEFAULTS["log_formats"].split(","))
+    formats = log_formats(",".join(stored) if args.log_formats is None else args.log_formats)
+    if formats != stored:
+        notes.append(f"logging to {','.join(formats)} (the run logged to {','.join(stored)})")
+    budget = info["timesteps"] if args.timesteps is None else args.timesteps
+    if info.get("finished") and budget <= info["num_timesteps"]:
+        print(
+            f"troupe-train: {run_dir} already finished at {info['num_timesteps']} steps; "
+            "give --timesteps M to train further",
+            file=sys.stderr,
+        )
+        return None
+    checkpoint = run_dir / "checkpoints" / "last.zip"
+    if not checkpoint.exists():
+        raise UsageError(f"{checkpoint} is missing; nothing to resume (start a new run without --resume)")
+    factory = make_env_factory(info["env"])
+    envs = [factory for _ in range(info["hyperparameters"]["n_envs"])]
+    model = ALGORITHMS[info["algorithm"]].load_checkpoint(checkpoint, env=envs, n_threads=args.threads)
+    if args.timesteps is not None and args.timesteps <= model.num_timesteps:
+        raise UsageError(
+            f"--timesteps {args.timesteps} is not above the {model.num_timesteps} steps that {run_dir} has "
+            "trained; give more to train further"
+        )
+    if budget != info["timesteps"]:
+        notes.append(f"training {run_dir} to {budget} steps (its budget was {info['timesteps']})")
+    for note in notes:
+        print(f"troupe-train: {note}", file=sys.stderr)
+    return _Run(model, factory, run_dir, {**info, "timesteps": budget, "log_formats": formats, "finished": False})
+
+
 def eval_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="troupe-eval", description="Evaluate (and watch) a trained policy.")
+    p = OneLineParser(prog="troupe-eval", description="Evaluate (and watch) a trained policy.")
     p.add_argument("run", type=Path, help="a run folder of troupe-train (or a model .zip with --env)")
     p.add_argument("--checkpoint", default="best", help="best, final, last, or a path to a model file (default best)")
-    p.add_argument("--episodes", type=int, default=100, help="evaluation episodes (default 100)")
+    p.add_argument("--episodes", type=at_least(1), default=100, help="evaluation episodes (default 100)")
     p.add_argument("--env", help="env for a bare model file (troupe_envs id or module:callable)")
     p.add_argument("--render", type=Path, metavar="FILE.gif", help="write one rendered episode as an animated GIF")
-    p.add_argument("--seed", type=int, default=12345, help="seed of the evaluation episodes")
+    p.add_argument("--seed", type=at_least(0), default=12345, help="seed of the evaluation episodes")
     return p
 
 
 def eval_main(argv: list[str] | None = None) -> int:
     args = eval_parser().parse_args(argv)
-    from troupe_baselines.common.save_util import load_model
-
-    if args.run.is_dir():
-        info = json.loads((args.run / "run.json").read_text())
-        env_spec = args.env or info["env"]
-        choices = {
-            "best": args.run / "best_model.zip",
-            "final": args.run / "final_model.zip",
-            "last": args.run / "checkpoints" / "last.zip",
-        }
-        path = choices.get(args.checkpoint, Path(args.checkpoint))
-    else:
-        path, env_spec = args.run, args.env
-        if env_spec is None:
-            raise SystemExit("troupe-eval: give --env for a bare model file")
-    metadata = load_model(path)[0]
-    cls = ALGORITHMS[metadata["algorithm"]]
-    factory = make_env_factory(env_spec)
-    model = cls.load(path, env=factory())
+    try:  # every input is checked here, before anything is evaluated or written
+        path, env_spec = model_to_evaluate(args)
+        algorithm = load_model(path)[0]["algorithm"]
+        if algorithm not in ALGORITHMS:
+            raise ModelFileError(path, f"holds a {algorithm!r} model; this version has {', '.join(ALGORITHMS)}")
+        cls = ALGORITHMS[algorithm]
+        factory = make_env_factory(env_spec)
+        model = cls.load(path, env=factory())
+        if args.render:
+            require_pillow()
+    except REFUSED as err:
+        return refuse("troupe-eval", err)
     model.rng = np.random.default_rng(args.seed)
     env = factory()
     env.reset(seed=args.seed)
@@ -248,21 +283,15 @@ def render_episode(model, env, seed: int) -> list[np.ndarray]:
 
 
 def write_gif(path: Path, frames: list[np.ndarray], fps: int = 5) -> None:
-    try:
-        from PIL import Image
-    except ImportError:
-        raise SystemExit('troupe-eval: --render needs Pillow: pip install "troupe-baselines[render]"') from None
+    """``frames`` as an animated GIF (needs Pillow), written atomically."""
+    from PIL import Image
+
     images = [Image.fromarray(f) for f in frames]
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
-    os.replace(tmp, path)
-
-
-def _write_json(path: Path, data: dict) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(data, indent=1))
-    os.replace(tmp, path)
+    duration = int(1000 / fps)
+    atomic_write(
+        path,
+        lambda fh: images[0].save(fh, format="GIF", save_all=True, append_images=images[1:], duration=duration, loop=0),
+    )
 
 
 if __name__ == "__main__":

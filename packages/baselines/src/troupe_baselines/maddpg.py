@@ -18,11 +18,13 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+from typing import Literal
 
 import torch as th
 from torch import nn
 from torch.nn import functional as F
 
+from troupe_baselines.common.config import hyperparameter
 from troupe_baselines.common.distributions import gumbel_softmax, linear_epsilon
 from troupe_baselines.common.networks import AgentNetwork, CriticNetwork
 from troupe_baselines.common.off_policy import OffPolicyAlgorithm, OffPolicyConfig
@@ -46,21 +48,22 @@ class MADDPGConfig(OffPolicyConfig):
     buffer_size: int = 50_000
     batch_size: int = 16
     target_update_interval: float = 0.01
-    standardise_rewards: bool | str = "batch"
+    standardise_rewards: bool | Literal["batch"] = "batch"
     hidden_dim: int = 128
     use_rnn: bool = False
-    critic_inputs: str = "state"  # what the critics see beside the joint action: "state" or "observations" (joint)
-    actor_reg: float = 0.001
-    gumbel_temperature: float = 1.0
+    # what the critics see beside the joint action: the state, or every agent's observation joined
+    critic_inputs: Literal["state", "observations"] = "state"
+    actor_reg: float = hyperparameter(0.001, ge=0)
+    gumbel_temperature: float = hyperparameter(1.0, gt=0)
     # the other agents' actions in agent i's actor loss: "buffer" (Lowe et al.) or "policy"
     # (the current policies' Gumbel-softmax samples, without gradient, as EPyMARL's learner)
-    actor_others: str = "buffer"
+    actor_others: Literal["buffer", "policy"] = "buffer"
     evaluation_greedy: bool = False  # evaluations sample the policy, as EPyMARL's MADDPG (True: its argmax)
     # exploring agents take a uniformly random action with this chance, annealed linearly over
     # epsilon_anneal_time steps (the paper's appendix D; EPyMARL's code has none: 0 and 0)
-    epsilon_start: float = 1.0
-    epsilon_finish: float = 0.05
-    epsilon_anneal_time: int = 50_000
+    epsilon_start: float = hyperparameter(1.0, ge=0, le=1)
+    epsilon_finish: float = hyperparameter(0.05, ge=0, le=1)
+    epsilon_anneal_time: int = hyperparameter(50_000, ge=0)
 
 
 class MADDPG(StochasticPolicyMixin, OffPolicyAlgorithm):
@@ -75,10 +78,6 @@ class MADDPG(StochasticPolicyMixin, OffPolicyAlgorithm):
         self.policy = AgentNetwork(
             s.obs_dim, s.n_actions, N, c.hidden_dim, c.use_rnn, c.share_parameters, c.add_agent_id
         )
-        if c.actor_others not in ("buffer", "policy"):
-            raise ValueError(f"actor_others must be 'buffer' or 'policy', got {c.actor_others!r}")
-        if c.critic_inputs not in ("state", "observations"):
-            raise ValueError(f"critic_inputs must be 'state' or 'observations', got {c.critic_inputs!r}")
         seen = s.state_dim if c.critic_inputs == "state" else N * s.obs_dim
         in_dim = seen + N * s.n_actions + (N if c.share_parameters else 0)
         self.critic = CriticNetwork(in_dim, 1, N, c.hidden_dim, c.share_parameters)

@@ -12,67 +12,29 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
-import numbers
+import sys
 import time
 from collections import deque
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
-from stable_baselines3.common.logger import Logger, make_output_format
+from stable_baselines3.common.logger import HumanOutputFormat, Logger
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from threadpoolctl import threadpool_limits
 from torch import nn
 
 from troupe_baselines.common.buffers import EpisodeBatch
+from troupe_baselines.common.config import AlgorithmConfig, check_count
 from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter
+from troupe_baselines.common.logger import printing_above_bar
 from troupe_baselines.common.save_util import ModelFileError, load_model, save_model
 
 Self = TypeVar("Self", bound="MultiAgentAlgorithm")
-
-
-@dataclasses.dataclass
-class AlgorithmConfig:
-    """The hyperparameters every family has (EPyMARL's names); each family's config adds its own."""
-
-    learning_rate: float = 5e-4
-    gamma: float = 0.99
-    hidden_dim: int = 64
-    use_rnn: bool = False
-    share_parameters: bool = True
-    add_agent_id: bool = True
-    grad_norm_clip: float = 10.0
-    standardise_rewards: bool | str = True  # True: running statistics; "batch": per batch (appendix B)
-    reward_scalarisation: str = "sum"  # the team reward: "sum" or "mean" of the agents' rewards
-    common_reward: bool = True  # False: each agent learns from its own reward (where the algorithm allows)
-    n_envs: int = 1  # envs stepped together
-
-    def __post_init__(self) -> None:
-        """Reject values of the wrong type (``use_rnn="False"`` would otherwise count as true)."""
-        for field in dataclasses.fields(self):
-            # the annotation as written: a string under postponed evaluation, else the type itself
-            kind = field.type if isinstance(field.type, str) else getattr(field.type, "__name__", str(field.type))
-            value, allowed = getattr(self, field.name), _ALLOWED_TYPES.get(kind)
-            if allowed is None or (value is None and kind.endswith("| None")):
-                continue
-            if not isinstance(value, allowed) or (isinstance(value, bool) and bool not in allowed):
-                raise TypeError(
-                    f"{type(self).__name__}.{field.name} must be {kind}, got {value!r} "
-                    "(on the command line: true/false for booleans, plain numbers for numbers)"
-                )
-
-
-_ALLOWED_TYPES: dict[str, tuple[type, ...]] = {  # bool is an Integral too: only the bool types take it
-    "bool": (bool,),
-    "int": (numbers.Integral,),
-    "float": (numbers.Real,),
-    "float | None": (numbers.Real,),
-    "str": (str,),
-    "bool | str": (bool, str),
-}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -138,7 +100,7 @@ class MultiAgentAlgorithm:
     """
 
     name: ClassVar[str] = "base"
-    config_class: ClassVar[type]
+    config_class: ClassVar[type[AlgorithmConfig]]
     defaults: ClassVar[dict[str, Any]] = {}
     requires_common_reward: ClassVar[bool] = False
     uses_state: ClassVar[bool] = True  # whether training reads the env's global state (IA2C and IPPO do not)
@@ -152,6 +114,7 @@ class MultiAgentAlgorithm:
         verbose: int = 0,
         device: str = "cpu",
         episode_limit: int | None = None,
+        n_threads: int = 1,
         _spaces: Spaces | None = None,
         **hyperparameters: Any,
     ) -> None:
@@ -162,13 +125,9 @@ class MultiAgentAlgorithm:
         self.config = self.config_class(**{**self.defaults, **hyperparameters})
         if self.requires_common_reward and not self.config.common_reward:
             raise ValueError(f"{type(self).__name__} learns from the team reward only; common_reward must be True")
-        if self.config.standardise_rewards not in (True, False, "batch"):
-            raise ValueError(
-                f"standardise_rewards must be True, False or 'batch', got {self.config.standardise_rewards!r}"
-            )
-        if self.config.reward_scalarisation not in ("sum", "mean"):
-            raise ValueError(f"reward_scalarisation must be 'sum' or 'mean', got {self.config.reward_scalarisation!r}")
         self.seed, self.verbose, self.device = seed, verbose, th.device(device)
+        check_count("n_threads (torch and BLAS threads)", n_threads)
+        self.n_threads = n_threads
         self.env: MultiAgentEnvAdapter | None = None
         if env is not None:
             self.env = self._adapt(env, episode_limit)
@@ -186,12 +145,15 @@ class MultiAgentAlgorithm:
         self.n_updates = 0
         self.n_episodes = 0
         self.rng = np.random.default_rng(seed)
-        self._carry: _Carry | None = None  # where segment collection stopped (not saved: a resumed run restarts it)
+        self._carry: _Carry | None = None  # where segment collection stopped (a checkpoint ends it)
+        self._n_collections = 0  # collections since learning started (the log interval counts them)
+        self._callback: BaseCallback | None = None  # the running learn()'s callbacks (their state is checkpointed)
+        self._resumed_state: dict[str, Any] = {}  # what load_checkpoint read for learn() and the callbacks
         if seed is not None:
             th.manual_seed(seed)
         self.reward_rms = RunningMeanStd(shape=())
         self._build()
-        self.logger = Logger(folder=None, output_formats=[make_output_format("stdout", "")] if verbose else [])
+        self.logger = Logger(folder=None, output_formats=[HumanOutputFormat(sys.stdout)] if verbose else [])
         self.ep_returns: deque[float] = deque(maxlen=100)
 
     # ------------------------------------------------------------------ hooks
@@ -420,13 +382,22 @@ class MultiAgentAlgorithm:
         progress_bar: bool = False,
         reset_num_timesteps: bool = True,
     ) -> Self:
-        """Train until ``num_timesteps`` (environment steps) reaches ``total_timesteps``."""
+        """Train until ``num_timesteps`` (environment steps) reaches ``total_timesteps``.
+
+        Runs torch and numpy's BLAS on ``n_threads`` threads (restored
+        afterwards).  Every ``log_interval`` collections the logger dumps one
+        row; then the callbacks run (evaluations dump their own rows).
+        """
         if self.env is None:
             raise RuntimeError("this model has no env: load it with load(path, env=...) or set_env(env) to train")
+        check_count("total_timesteps", total_timesteps, ge=0)
         if reset_num_timesteps:
-            self.num_timesteps = 0
+            self.num_timesteps, self._n_collections = 0, 0
         target = total_timesteps if reset_num_timesteps else self.num_timesteps + total_timesteps
+        for key, value in self._resumed_state.pop("pending_log", {}).items():
+            self.logger.record(key, value)  # recorded before the checkpoint, not yet dumped
         callback = CallbackList(callback) if isinstance(callback, list) else callback
+        self._callback = callback
         if callback is not None:
             callback.init_callback(self)
             callback.on_training_start(locals(), globals())
@@ -434,10 +405,9 @@ class MultiAgentAlgorithm:
         if progress_bar:
             from tqdm.auto import tqdm
 
-            bar = tqdm(total=target, initial=self.num_timesteps, unit="step", desc=self.name)
+            bar = tqdm(total=target, initial=min(self.num_timesteps, target), unit="step", desc=self.name)
         start, start_steps = time.perf_counter(), self.num_timesteps
-        collections = 0
-        with single_threaded_blas():
+        with limited_threads(self.n_threads), printing_above_bar(self.logger) if bar else nullcontext():
             while self.num_timesteps < target:
                 episodes = self._learn_step()
                 steps = int(episodes.lengths.sum())
@@ -445,27 +415,32 @@ class MultiAgentAlgorithm:
                 finished = episodes.episode_returns
                 self.n_episodes += len(finished)
                 self.ep_returns.extend(finished.tolist())
-                collections += 1
+                self._n_collections += 1
                 if bar is not None:
-                    bar.update(steps)
+                    bar.update(min(steps, bar.total - bar.n))  # the last episodes may end past the target
+                if log_interval and self._n_collections % log_interval == 0:
+                    self._dump_logs(start, start_steps)
                 if callback is not None:
                     callback.update_locals(locals())
                     if not callback.on_step():
                         break
-                if log_interval and collections % log_interval == 0:
-                    elapsed = max(time.perf_counter() - start, 1e-9)
-                    self.logger.record("time/total_timesteps", self.num_timesteps)
-                    self.logger.record("time/fps", int((self.num_timesteps - start_steps) / elapsed))
-                    if self.ep_returns:  # segment collection may not have finished an episode yet
-                        self.logger.record("rollout/ep_rew_mean", float(np.mean(self.ep_returns)))
-                    self.logger.record("train/n_updates", self.n_updates)
-                    self._log_extra()
-                    self.logger.dump(self.num_timesteps)
-        if bar is not None:
-            bar.close()
-        if callback is not None:
-            callback.on_training_end()
+            if bar is not None:
+                bar.close()
+            if callback is not None:
+                callback.on_training_end()
+        self._callback = None
         return self
+
+    def _dump_logs(self, start: float, start_steps: int) -> None:
+        """One row of the logger: steps, speed, the mean return of the last 100 episodes, the family's values."""
+        elapsed = max(time.perf_counter() - start, 1e-9)
+        self.logger.record("time/total_timesteps", self.num_timesteps)
+        self.logger.record("time/fps", int((self.num_timesteps - start_steps) / elapsed))
+        if self.ep_returns:  # segment collection may not have finished an episode yet
+            self.logger.record("rollout/ep_rew_mean", float(np.mean(self.ep_returns)))
+        self.logger.record("train/n_updates", self.n_updates)
+        self._log_extra()
+        self.logger.dump(self.num_timesteps)
 
     def _log_extra(self) -> None:
         return None
@@ -500,10 +475,12 @@ class MultiAgentAlgorithm:
 
         ``seed`` reseeds the env first; without it the env's own random stream continues.
         """
+        check_count("n_episodes", n_episodes)
         adapter = self._adapt(env, episode_limit or self.spaces.episode_limit, training=False, with_state=False)
+        self._check_env(adapter, "the evaluation env")
         returns: list[float] = []
         wins: list[bool] = []
-        with single_threaded_blas():
+        with limited_threads(self.n_threads):
             while len(returns) < n_episodes:
                 episodes = self._collect("evaluate", adapter, seed=seed)
                 seed = None
@@ -588,7 +565,9 @@ class MultiAgentAlgorithm:
         return save_model(path, metadata, tensors, optimizers, extra)
 
     @classmethod
-    def load(cls: type[Self], path: str | Path, env: Any = None, device: str = "cpu", **overrides: Any) -> Self:
+    def load(
+        cls: type[Self], path: str | Path, env: Any = None, device: str = "cpu", n_threads: int = 1, **overrides: Any
+    ) -> Self:
         """A saved model; ``env`` (optional for ``predict``) must match the saved spaces."""
         metadata, tensors, optimizer_state, _ = load_model(path)
         if metadata.get("algorithm") != cls.name:
@@ -600,7 +579,12 @@ class MultiAgentAlgorithm:
             **{**saved, "agents": tuple(saved["agents"]), "agent_actions": tuple(saved.get("agent_actions", ()))}
         )
         hyper = {**metadata["hyperparameters"], **overrides}
-        model = cls(None, seed=metadata.get("seed"), device=device, _spaces=spaces, **hyper)
+        try:
+            model = cls(None, seed=metadata.get("seed"), device=device, n_threads=n_threads, _spaces=spaces, **hyper)
+        except (TypeError, ValueError) as err:
+            if overrides:
+                raise
+            raise ModelFileError(path, f"holds hyperparameters this version refuses ({err})") from None
         if env is not None:
             adapter = model._adapt(env, spaces.episode_limit, training=False)
             model._check_env(adapter, path)
@@ -630,30 +614,61 @@ class MultiAgentAlgorithm:
     def save_checkpoint(self, path: str | Path) -> Path:
         """A resumable snapshot: the model file plus the family's state (a replay buffer) and every RNG state.
 
-        Taken between collections, so the envs are between episodes; resuming with
-        :meth:`load_checkpoint` continues exactly as the uninterrupted run (on CPU,
-        for envs that expose their generator, as troupe_envs do).
+        It also holds what the logger recorded but has not dumped, the last
+        episodes' returns, and the state of the running ``learn()``'s callbacks
+        that have one (an :class:`EvalCallback`'s evaluations and env), so that
+        resuming with :meth:`load_checkpoint` continues exactly as the
+        uninterrupted run, files included (on CPU, for envs that expose their
+        generator, as troupe_envs do).  Whole-episode collection is between
+        episodes here; segment collection (``rollout_steps``) is not, and an
+        env's state in mid-episode cannot be saved, so a checkpoint ends the
+        episodes in progress: the next collection starts new ones, in the
+        uninterrupted run as in the resumed one.
         """
+        self._carry = None
         state = {
             "rng": self.rng.bit_generator.state,
             "env_rngs": self.env.rng_states() if self.env is not None else None,
             "torch_rng": th.get_rng_state().tolist(),
+            "n_collections": self._n_collections,
+            "ep_returns": list(self.ep_returns),
+            "pending_log": {k: _plain(v) for k, v in self.logger.name_to_value.items() if _plain(v) is not None},
+            "callbacks": [[type(cb).__name__, cb.checkpoint_state()] for cb in _resumable(self._callback)],
         }
         extra = {**self._resume_extras(), "resume.json": json.dumps(state).encode()}
         return self._save(path, extra)
 
     @classmethod
-    def load_checkpoint(cls: type[Self], path: str | Path, env: Any, device: str = "cpu") -> Self:
-        """A model from :meth:`save_checkpoint`, ready to ``learn(..., reset_num_timesteps=False)``."""
-        model = cls.load(path, env=env, device=device)
+    def load_checkpoint(cls: type[Self], path: str | Path, env: Any, device: str = "cpu", n_threads: int = 1) -> Self:
+        """A model from :meth:`save_checkpoint`, ready to ``learn(..., reset_num_timesteps=False)``.
+
+        Callbacks of that ``learn()`` of the kinds the checkpoint saved (an
+        :class:`EvalCallback`, ...) take their saved state back, in order.
+        """
+        model = cls.load(path, env=env, device=device, n_threads=n_threads)
         _, _, _, extras = load_model(path, extra=("resume.json", *cls._resume_files))
-        state = json.loads(extras["resume.json"])
-        model._restore_extras(extras)
-        model.rng.bit_generator.state = state["rng"]
-        if state["env_rngs"] is not None and model.env is not None:
-            model.env.set_rng_states(state["env_rngs"])
-        th.set_rng_state(th.tensor(state["torch_rng"], dtype=th.uint8))
+        try:
+            state = json.loads(extras["resume.json"])
+            model._restore_extras(extras)
+            model.rng.bit_generator.state = state["rng"]
+            if state["env_rngs"] is not None and model.env is not None:
+                model.env.set_rng_states(state["env_rngs"])
+            th.set_rng_state(th.tensor(state["torch_rng"], dtype=th.uint8))
+            model._n_collections = state["n_collections"]
+            model.ep_returns.extend(state["ep_returns"])
+            model._resumed_state = {"pending_log": state["pending_log"], "callbacks": state["callbacks"]}
+        except (KeyError, TypeError, ValueError) as err:
+            raise ModelFileError(path, f"has a damaged or older resume state ({type(err).__name__}: {err})") from None
         return model
+
+    def _take_callback_state(self, callback: BaseCallback) -> dict[str, Any] | None:
+        """The saved state of the first not yet restored callback of ``callback``'s kind, if the checkpoint has one."""
+        saved = self._resumed_state.get("callbacks", [])
+        for i, (kind, state) in enumerate(saved):
+            if kind == type(callback).__name__:
+                del saved[i]
+                return state
+        return None
 
     def __repr__(self) -> str:
         defaults = {**dataclasses.asdict(self.config_class()), **self.defaults}
@@ -661,15 +676,23 @@ class MultiAgentAlgorithm:
         return f"{type(self).__name__}(agents={list(self.spaces.agents)}, steps={self.num_timesteps}, {changed})"
 
 
-def single_threaded_blas() -> threadpool_limits:
-    """numpy's BLAS on one thread while collecting (acting runs the agent network in numpy).
+@contextmanager
+def limited_threads(n_threads: int) -> Iterator[None]:
+    """Torch and numpy's BLAS on ``n_threads`` threads inside the block, as they were afterwards.
 
-    The matrices of one collection step are small; a second BLAS thread gains
+    The matrices of one collection step are small; a second thread gains
     nothing on them, and when the other core is busy (another run, the envs)
-    waiting for it stalls every step by up to milliseconds (IA2C on MPE ran 3x
-    slower beside a second training run).  Torch's own threads are not touched.
+    waiting for it stalls every step by up to milliseconds: QMIX on LBF ran at
+    153 steps/s with torch's default of a thread per core on a busy 2-core
+    machine, 1,769 on one thread; IA2C on MPE 3x slower beside a second run.
     """
-    return threadpool_limits(limits=1, user_api="blas")
+    before = th.get_num_threads()
+    th.set_num_threads(n_threads)
+    try:
+        with threadpool_limits(limits=n_threads, user_api="blas"):
+            yield
+    finally:
+        th.set_num_threads(before)
 
 
 def buffer_bytes(arrays: dict[str, np.ndarray]) -> bytes:
@@ -677,3 +700,21 @@ def buffer_bytes(arrays: dict[str, np.ndarray]) -> bytes:
     out = io.BytesIO()
     np.savez(out, **arrays)
     return out.getvalue()
+
+
+def _plain(value: Any) -> int | float | bool | None:
+    """A logged number as a JSON value (``None`` for what is not a number)."""
+    if isinstance(value, (bool, int, float)):
+        return value
+    if isinstance(value, np.generic) and np.ndim(value) == 0:
+        return value.item()
+    return None
+
+
+def _resumable(callback: BaseCallback | None) -> list[BaseCallback]:
+    """The callbacks under ``callback`` (nested lists too) that have a checkpoint state."""
+    if callback is None:
+        return []
+    if isinstance(callback, CallbackList):
+        return [cb for child in callback.callbacks for cb in _resumable(child)]
+    return [callback] if hasattr(callback, "checkpoint_state") else []

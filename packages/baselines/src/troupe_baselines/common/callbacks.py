@@ -14,7 +14,9 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EventCallback
 
+from troupe_baselines.common.config import check_count
 from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter
+from troupe_baselines.common.io import atomic_write, remove_stale_temporaries
 
 
 def _crossed(previous: int, now: int, every: int) -> bool:
@@ -44,6 +46,8 @@ class EvalCallback(EventCallback):
     ) -> None:
         super().__init__(callback_on_new_best, verbose=verbose)
         self.eval_env = eval_env
+        check_count("eval_freq (steps; 0: only at the start)", eval_freq, ge=0)
+        check_count("n_eval_episodes", n_eval_episodes)
         self.eval_freq, self.n_eval_episodes = eval_freq, n_eval_episodes
         self.log_path = None if log_path is None else Path(log_path)
         self.best_model_save_path = None if best_model_save_path is None else Path(best_model_save_path)
@@ -60,13 +64,32 @@ class EvalCallback(EventCallback):
         if not isinstance(self.eval_env, MultiAgentEnvAdapter):
             limit = self.model.spaces.episode_limit
             self.eval_env = self.model._adapt(self.eval_env, limit, training=False, with_state=False)
-        if self.log_path is not None and (self.log_path / "evaluations.npz").exists():
-            with np.load(self.log_path / "evaluations.npz", allow_pickle=False) as old:  # a resumed run
-                self.timesteps = old["timesteps"].tolist()
-                self.results = old["results"].tolist()
-                self.win_rates = old["win_rates"].tolist() if "win_rates" in old else []
-            self.best_mean_reward = max((float(np.mean(r)) for r in self.results), default=-np.inf)
+        saved = self.model._take_callback_state(self)
+        if saved is not None:  # a resumed run: go on from the checkpoint, forget evaluations made after it
+            self.load_checkpoint_state(saved)
+            if self.log_path is not None:
+                self._write()
         self._last_step = self.model.num_timesteps
+
+    def checkpoint_state(self) -> dict[str, Any]:
+        """What a resumed run needs to evaluate as the uninterrupted one: the evaluations so far and the env's RNG."""
+        return {
+            "timesteps": self.timesteps,
+            "results": self.results,
+            "win_rates": self.win_rates,
+            "best_mean_reward": self.best_mean_reward,
+            "last_mean_reward": self.last_mean_reward,
+            "seeded": self._seeded,
+            "env_rngs": self.eval_env.rng_states(),
+        }
+
+    def load_checkpoint_state(self, state: dict[str, Any]) -> None:
+        self.timesteps, self.results = list(state["timesteps"]), [list(r) for r in state["results"]]
+        self.win_rates = list(state["win_rates"])
+        self.best_mean_reward, self.last_mean_reward = state["best_mean_reward"], state["last_mean_reward"]
+        self._seeded = state["seeded"]
+        if state["env_rngs"] is not None:
+            self.eval_env.set_rng_states(state["env_rngs"])
 
     def _on_training_start(self) -> None:
         if self.eval_at_start and not self.timesteps:
@@ -96,6 +119,8 @@ class EvalCallback(EventCallback):
         if "win_rate" in result:
             self.win_rates.append(result["win_rate"])
             self.logger.record("eval/win_rate", result["win_rate"])
+        self.logger.record("time/total_timesteps", step)
+        self.logger.dump(step)  # a row of its own, at the step it was made (as SB3's EvalCallback)
         if self.verbose:
             print(f"eval at {step} steps: team return {mean:.3f} +- {std:.3f}")
         if self.log_path is not None:
@@ -110,8 +135,6 @@ class EvalCallback(EventCallback):
         return keep_going
 
     def _write(self) -> None:
-        self.log_path.mkdir(parents=True, exist_ok=True)
-        tmp = self.log_path / ".evaluations.tmp.npz"
         arrays = {
             "timesteps": np.array(self.timesteps),
             "results": np.array(self.results),
@@ -119,8 +142,7 @@ class EvalCallback(EventCallback):
         }
         if self.win_rates:
             arrays["win_rates"] = np.array(self.win_rates)
-        np.savez(tmp, **arrays)
-        os.replace(tmp, self.log_path / "evaluations.npz")
+        atomic_write(self.log_path / "evaluations.npz", lambda fh: np.savez(fh, **arrays))
 
 
 class CheckpointCallback(BaseCallback):
@@ -132,11 +154,13 @@ class CheckpointCallback(BaseCallback):
 
     def __init__(self, save_freq: int, save_path: str | os.PathLike[str], keep_all: bool = False, verbose: int = 0):
         super().__init__(verbose)
+        check_count("save_freq (steps; 0: only at the end)", save_freq, ge=0)
         self.save_freq, self.save_path, self.keep_all = save_freq, Path(save_path), keep_all
         self._last_step = 0
 
     def _init_callback(self) -> None:
         self._last_step = self.model.num_timesteps
+        remove_stale_temporaries(self.save_path)  # of a write that a kill interrupted
 
     def _on_step(self) -> bool:
         now = self.model.num_timesteps

@@ -2,11 +2,12 @@
 
 Observations are flattened and zero-padded to the longest agent observation,
 action sets padded to the largest ``Discrete`` space (padding is masked out),
-as EPyMARL does.  Masks come from ``infos[agent]["action_mask"]`` or a dict
-observation's ``"action_mask"``.  The global state is ``env.state()`` when the
-env declares a ``state_space``, otherwise the concatenated padded
-observations.  An agent that leaves before the episode ends reads as zeros and
-may only take action 0.
+as EPyMARL does.  An AEC env is converted with PettingZoo's ``aec_to_parallel``
+(which gives back the parallel env that an AEC wrapper holds).  Masks come
+from ``infos[agent]["action_mask"]`` or a dict observation's
+``"action_mask"``.  The global state is ``env.state()`` when the env declares
+a ``state_space``, otherwise the concatenated padded observations.  An agent
+that leaves before the episode ends reads as zeros and may only take action 0.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ from typing import Any
 
 import numpy as np
 from gymnasium import spaces
-from pettingzoo import ParallelEnv
+from pettingzoo import AECEnv, ParallelEnv
+from pettingzoo.utils.conversions import aec_to_parallel
 
 
 def _obs_part(obs: Any) -> np.ndarray:
@@ -29,6 +31,18 @@ def _space_obs(space: spaces.Space) -> spaces.Space:
     if isinstance(space, spaces.Dict) and "observation" in space.spaces:
         return space.spaces["observation"]
     return space
+
+
+def as_parallel(env: ParallelEnv | AECEnv) -> ParallelEnv:
+    """``env`` as a parallel env: an AEC env through ``aec_to_parallel``, where PettingZoo allows it."""
+    if not isinstance(env, AECEnv):
+        return env
+    if not env.metadata.get("is_parallelizable", False):
+        raise ValueError(
+            f"{env} is an AEC env that PettingZoo cannot step as a parallel one (its metadata has no "
+            '"is_parallelizable": True); pass a PettingZoo ParallelEnv, or a factory making one'
+        )
+    return aec_to_parallel(env)
 
 
 def episode_limit_of(env: ParallelEnv) -> int | None:
@@ -44,15 +58,15 @@ class MultiAgentEnvAdapter:
 
     def __init__(
         self,
-        env_fns: Sequence[Callable[[], ParallelEnv]] | ParallelEnv,
+        env_fns: Sequence[Callable[[], ParallelEnv | AECEnv]] | ParallelEnv | AECEnv,
         episode_limit: int | None = None,
         with_state: bool = True,
     ):
         """``with_state=False`` skips ``state()`` (left zeros) for users that never read it: acting, IA2C."""
-        if isinstance(env_fns, ParallelEnv):
-            envs = [env_fns]
+        if isinstance(env_fns, (ParallelEnv, AECEnv)):
+            envs = [as_parallel(env_fns)]
         else:
-            envs = [fn() for fn in env_fns]
+            envs = [as_parallel(fn()) for fn in env_fns]
         if not envs:
             raise ValueError("the adapter needs at least one env")
         self.envs = envs

@@ -20,8 +20,9 @@ from typing import ClassVar
 import numpy as np
 import torch as th
 
-from troupe_baselines.common.base_class import AlgorithmConfig, Episodes, MultiAgentAlgorithm, buffer_bytes
+from troupe_baselines.common.base_class import Episodes, MultiAgentAlgorithm, buffer_bytes
 from troupe_baselines.common.buffers import EpisodeBatch, EpisodeReplayBuffer
+from troupe_baselines.common.config import AlgorithmConfig, hyperparameter
 from troupe_baselines.common.target_cache import TargetCache
 
 BUFFER_ARRAYS = ("obs", "state", "avail", "actions", "reward", "terminated", "filled", "episode_ids")
@@ -31,16 +32,22 @@ BUFFER_ARRAYS = ("obs", "state", "avail", "actions", "reward", "terminated", "fi
 class OffPolicyConfig(AlgorithmConfig):
     """Replay and target-network hyperparameters (EPyMARL's names); buffer and batch sizes count episodes."""
 
-    buffer_size: int = 5000
-    batch_size: int = 32
-    target_update_interval: float = 200  # > 1: hard copy every that many updates; <= 1: Polyak tau
-    target_cache_mib: float = 256.0  # memory for reusing target values between hard updates (0: off)
-    train_every: int = 1  # episodes collected per update (EPyMARL: 1; the paper's MADDPG: every 100 steps)
+    buffer_size: int = hyperparameter(5000, ge=1)
+    batch_size: int = hyperparameter(32, ge=1)
+    # > 1: hard copy every that many updates; <= 1: Polyak tau (0 would never update the targets)
+    target_update_interval: float = hyperparameter(200, gt=0)
+    # memory for reusing target values between hard updates (0: off)
+    target_cache_mib: float = hyperparameter(256.0, ge=0)
+    # episodes collected per update (EPyMARL: 1; the paper's MADDPG: every 100 steps)
+    train_every: int = hyperparameter(1, ge=1)
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.train_every < 1:
-            raise ValueError(f"train_every counts episodes per update and must be at least 1, got {self.train_every}")
+        if self.batch_size > self.buffer_size:
+            raise ValueError(
+                f"{type(self).__name__}.batch_size ({self.batch_size}) must be at most buffer_size "
+                f"({self.buffer_size}): the buffer must hold a batch of episodes before training starts"
+            )
 
 
 class OffPolicyAlgorithm(MultiAgentAlgorithm):

@@ -19,7 +19,8 @@ import torch as th
 from torch import nn
 from torch.nn import functional as F
 
-from troupe_baselines.common.base_class import AlgorithmConfig, Episodes, MultiAgentAlgorithm
+from troupe_baselines.common.base_class import Episodes, MultiAgentAlgorithm
+from troupe_baselines.common.config import AlgorithmConfig, hyperparameter
 from troupe_baselines.common.networks import AgentNetwork, CriticNetwork
 from troupe_baselines.common.returns import lambda_returns, nstep_returns
 from troupe_baselines.common.stochastic_policy import StochasticPolicyMixin
@@ -34,19 +35,15 @@ class OnPolicyConfig(AlgorithmConfig):
     n_envs: int = 10  # EPyMARL's batch_size_run: episodes per update
     hidden_dim: int = 128
     use_rnn: bool = True
-    entropy_coef: float = 0.001
-    q_nstep: int = 5
-    td_lambda: float | None = None  # a value: TD(lambda) critic targets instead of n-step
-    target_update_interval: float = 0.01
-    epochs: int = 1
-    eps_clip: float | None = None  # PPO's ratio clip; None: plain policy gradient
+    entropy_coef: float = hyperparameter(0.001, ge=0)
+    q_nstep: int = hyperparameter(5, ge=1)
+    td_lambda: float | None = hyperparameter(None, ge=0, le=1)  # a value: TD(lambda) critic targets, not n-step
+    target_update_interval: float = hyperparameter(0.01, gt=0)  # <= 1: Polyak tau; > 1: hard copy every N updates
+    epochs: int = hyperparameter(1, ge=1)
+    eps_clip: float | None = hyperparameter(None, gt=0, le=1)  # PPO's ratio clip; None: plain policy gradient
     evaluation_greedy: bool = False  # evaluations sample the policy, as EPyMARL's (True: its most likely action)
-    rollout_steps: int | None = None  # None: whole episodes (EPyMARL); k: k steps per env per update (A2C's n_steps)
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.rollout_steps is not None and self.rollout_steps < 1:
-            raise ValueError(f"rollout_steps must be None (whole episodes) or at least 1, got {self.rollout_steps}")
+    # None: whole episodes (EPyMARL); k: k steps per env per update (A2C's n_steps)
+    rollout_steps: int | None = hyperparameter(None, ge=1)
 
 
 def masked_logits(logits: th.Tensor, avail: th.Tensor) -> th.Tensor:

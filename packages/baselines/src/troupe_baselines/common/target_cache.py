@@ -78,7 +78,10 @@ class TargetCache:
         """The slots valid for ``version`` as an ``.npz`` blob (the rest could never hit again)."""
         live = np.flatnonzero(self.versions == version)
         out = io.BytesIO()
-        np.savez(out, slots=live, tags=self.tags[live], versions=self.versions[live], values=self.values[live])
+        counts = np.array([self.lookups, self.hits], np.int64)  # the logged hit rate goes on where it was
+        np.savez(
+            out, slots=live, tags=self.tags[live], versions=self.versions[live], values=self.values[live], counts=counts
+        )
         return out.getvalue()
 
     def load_state_bytes(self, blob: bytes) -> None:
@@ -89,6 +92,8 @@ class TargetCache:
                 raise ValueError("the checkpoint's target cache does not fit this model's buffer")
             self.tags[slots], self.versions[slots] = saved["tags"], saved["versions"]
             self.values[slots] = saved["values"]
+            if "counts" in saved:
+                self.lookups, self.hits = (int(n) for n in saved["counts"])
 
     def __repr__(self) -> str:
         return f"TargetCache({self.n_slots} slots, {self.values.nbytes / 2**20:.1f} MiB, hit rate {self.hit_rate:.0%})"

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import torch as th
 from torch import nn
 
+from troupe_baselines.common.config import hyperparameter
 from troupe_baselines.common.distributions import linear_epsilon, with_random_actions
 from troupe_baselines.common.networks import AgentNetwork
 from troupe_baselines.common.off_policy import OffPolicyAlgorithm, OffPolicyConfig
@@ -26,14 +27,14 @@ from troupe_baselines.common.off_policy import OffPolicyAlgorithm, OffPolicyConf
 class ValueBasedConfig(OffPolicyConfig):
     """Hyperparameters (EPyMARL's names); buffer and batch sizes count episodes."""
 
-    epsilon_start: float = 1.0
-    epsilon_finish: float = 0.05
-    epsilon_anneal_time: int = 50_000
-    evaluation_epsilon: float = 0.05  # exploration during evaluations (EPyMARL's name; see the README)
+    epsilon_start: float = hyperparameter(1.0, ge=0, le=1)
+    epsilon_finish: float = hyperparameter(0.05, ge=0, le=1)
+    epsilon_anneal_time: int = hyperparameter(50_000, ge=0)  # steps (0: epsilon_finish from the start)
+    evaluation_epsilon: float = hyperparameter(0.05, ge=0, le=1)  # exploration in evaluations (see the README)
     double_q: bool = True
-    mixing_embed_dim: int = 32
-    hypernet_layers: int = 2
-    hypernet_embed: int = 64
+    mixing_embed_dim: int = hyperparameter(32, ge=1)
+    hypernet_layers: Literal[1, 2] = 2
+    hypernet_embed: int = hyperparameter(64, ge=1)
 
 
 class ValueBasedAlgorithm(OffPolicyAlgorithm):

@@ -1,0 +1,74 @@
+"""Short seeded training runs of every algorithm, and a digest of every parameter and optimiser tensor.
+
+``tests/data/same_numbers.json`` holds the digests the code gave before the
+restructuring of issue 15 (recorded with ``python tests/same_numbers.py``); the
+test asserts that the code still trains to bit-identical numbers.  Each case is
+a short run on a small LBF (or MPE) task with a fixed seed, long enough for
+several updates, in whole-episode and segment or recurrent variants.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+import torch as th
+
+FIXTURE = Path(__file__).with_name("data") / "same_numbers.json"
+
+CASES = {  # name: (algorithm, env, steps, hyperparameters)
+    "iql": ("iql", "lbf", 600, {"batch_size": 4}),
+    "iql-rnn": ("iql", "lbf", 600, {"batch_size": 4, "use_rnn": True}),
+    "vdn": ("vdn", "lbf", 600, {"batch_size": 4}),
+    "qmix": ("qmix", "lbf", 600, {"batch_size": 4}),
+    "qmix-rnn-own-nets": ("qmix", "lbf", 600, {"batch_size": 4, "use_rnn": True, "share_parameters": False}),
+    "ia2c": ("ia2c", "lbf", 1200, {"n_envs": 4}),
+    "ia2c-segments-rnn": ("ia2c", "lbf", 1200, {"n_envs": 4, "rollout_steps": 5, "use_rnn": True}),
+    "central_v": ("central_v", "lbf", 1200, {"n_envs": 4}),
+    "coma": ("coma", "lbf", 1200, {"n_envs": 4}),
+    "ippo": ("ippo", "lbf", 1200, {"n_envs": 4}),
+    "mappo": ("mappo", "lbf", 1200, {"n_envs": 4, "use_rnn": True}),
+    "maddpg": ("maddpg", "lbf", 600, {"batch_size": 4}),
+    "maddpg-spread": ("maddpg", "mpe", 600, {"batch_size": 4}),
+}
+
+
+def make_env(kind: str):
+    import troupe_envs
+
+    if kind == "lbf":
+        return troupe_envs.make("lbf/8x8-2p-3f-v0", field_size=5, max_num_food=2, max_cycles=25)
+    return troupe_envs.make("mpe/spread-v0", max_cycles=25)
+
+
+def train(name: str) -> dict[str, str]:
+    """The digest of every tensor of the model after the case's training run."""
+    from troupe_baselines import ALGORITHMS
+
+    algo, env, steps, hyper = CASES[name]
+    cls = ALGORITHMS[algo]
+    n_envs = hyper.get("n_envs", 1)
+    model = cls([lambda: make_env(env)] * n_envs, seed=7, **hyper)
+    model.learn(steps)
+    digests = {}
+    for module, state in model.get_parameters().items():
+        for key, tensor in state.items():
+            digests[f"{module}.{key}"] = hashlib.sha256(tensor.detach().contiguous().numpy().tobytes()).hexdigest()
+    for opt_name, opt in model._optimizers().items():
+        for i, (_, st) in enumerate(sorted(opt.state_dict()["state"].items())):
+            for key, value in st.items():
+                if th.is_tensor(value):
+                    digest = hashlib.sha256(value.detach().contiguous().numpy().tobytes()).hexdigest()
+                    digests[f"optimizer:{opt_name}.{i}.{key}"] = digest
+    digests["num_timesteps"] = str(model.num_timesteps)
+    digests["n_updates"] = str(model.n_updates)
+    return digests
+
+
+if __name__ == "__main__":
+    th.set_num_threads(1)
+    FIXTURE.parent.mkdir(exist_ok=True)
+    FIXTURE.write_text(json.dumps({name: train(name) for name in CASES}, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {FIXTURE}", file=sys.stderr)
