@@ -246,7 +246,6 @@ def test_step_before_reset_and_unknown_agent_spaces():
     [
         (dict(players=0), "players must be"),
         (dict(field_size=2), "at least 3x3"),
-        (dict(field_size=(8,)), "field_size must be"),
         (dict(players=10, field_size=3), "do not fit"),
         (dict(sight=0), "sight must be"),
         (dict(min_player_level=3, max_player_level=2), "min_player_level 3 > max_player_level 2"),
@@ -258,6 +257,11 @@ def test_step_before_reset_and_unknown_agent_spaces():
 def test_bad_parameters_are_explained(params, message):
     with pytest.raises(ValueError, match=message):
         lbf_v0.parallel_env(**params)
+
+
+def test_parameters_of_the_wrong_type_raise_type_errors():
+    with pytest.raises(TypeError, match=r"field_size must be an int >= 3 or a tuple of 2 ints >= 3.*got \(8,\)"):
+        lbf_v0.parallel_env(field_size=(8,))
 
 
 def test_set_state_rejects_impossible_layouts():

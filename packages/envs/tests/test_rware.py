@@ -378,7 +378,7 @@ def test_bad_input_is_explained():
         Layout.parse("x.g\nxx")
     with pytest.raises(ValueError, match="at least one goal"):
         Layout.parse("x..\n...")
-    with pytest.raises(ValueError, match="reward_type 'team'"):
+    with pytest.raises(ValueError, match="reward_type must be 'individual', 'global' or 'two_stage', got 'team'"):
         troupe_envs.make("rware/tiny-2ag-v0", reward_type="team")
     with pytest.raises(ValueError, match="odd"):
         troupe_envs.make("rware/tiny-2ag-v0", shelf_columns=4)

@@ -1,54 +1,158 @@
-"""Checking a joint action dict against the agents and their discrete spaces."""
+"""Checking a joint action dict against the live agents and their action spaces (every family's ``step``)."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import reprlib
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
+from gymnasium import spaces
 
 
-def _as_index(value: Any) -> int | None:
-    """The int an action stands for, or None when it is not an integer scalar."""
-    if type(value) is int:
-        return value
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.ndarray) and value.shape in ((), (1,)) and np.issubdtype(value.dtype, np.integer):
-        return int(value.reshape(()))
-    return None
+class ActionChecker:
+    """Checks actions against the agents' action spaces: :meth:`joint` a step's dict, :meth:`one` one action.
 
-
-def discrete_actions(actions: Mapping[str, Any], agents: Sequence[str], n_actions: int) -> list[int]:
-    """Return the actions of ``agents`` in order as ints, or raise ``ValueError``.
-
-    Every live agent must have exactly one action, an integer in
-    ``0..n_actions-1``; keys that are not live agents are errors too.
+    Discrete actions come back as ints, ``MultiDiscrete`` ones as int arrays and
+    ``Box`` ones as float64 arrays.  Plain ints for agents that all have the
+    same ``Discrete`` space take a fast path that builds nothing but the
+    returned list.
     """
-    try:
-        out = [actions[agent] for agent in agents]
-    except (KeyError, TypeError):
-        out = []
-    if len(out) == len(actions) and all(type(a) is int and 0 <= a < n_actions for a in out):
-        return out  # the common case: plain ints for exactly the live agents
-    if not isinstance(actions, Mapping):
-        raise ValueError(f"actions must be a dict from agent id to action, got {type(actions).__name__}")
-    out = []
-    for agent in agents:
-        try:
-            value = actions[agent]
-        except KeyError:
+
+    def __init__(self, action_spaces: Mapping[str, spaces.Space]) -> None:
+        self._checks: dict[str, Callable[[str, Any], Any]] = {}
+        for agent, space in action_spaces.items():
+            if isinstance(space, spaces.Discrete):
+                check = _DiscreteCheck(space).check
+            elif isinstance(space, spaces.MultiDiscrete):
+                check = _MultiDiscreteCheck(space).check
+            elif isinstance(space, spaces.Box):
+                check = _BoxCheck(space).check
+            else:
+                raise TypeError(f"ActionChecker cannot check {space} (agent {agent!r})")
+            self._checks[agent] = check
+        # the number of actions of every agent, for the fast path; 0 unless all spaces are one Discrete(n)
+        sizes = {int(s.n) if isinstance(s, spaces.Discrete) else 0 for s in action_spaces.values()}
+        self._n = sizes.pop() if len(sizes) == 1 else 0
+
+    def joint(self, actions: Mapping[str, Any], agents: Sequence[str]) -> list[Any]:
+        """The actions of ``agents``, in that order, from a step's ``actions`` dict.
+
+        ``actions`` must hold exactly one action for each live agent in
+        ``agents`` (and nothing else), each inside the agent's space; anything
+        else raises ``ValueError`` naming the agents or the action and what is
+        allowed.
+        """
+        if type(actions) is not dict and not isinstance(actions, Mapping):
             raise ValueError(
-                f"no action for agent {agent!r}; step() needs one action for each of {list(agents)}"
-            ) from None
-        index = _as_index(value)
-        if index is None or not 0 <= index < n_actions:
-            raise ValueError(
-                f"action {value!r} for agent {agent!r} is not in Discrete({n_actions}): "
-                f"give an int in 0..{n_actions - 1}"
+                f"actions must be a dict from agent id to action, got {type(actions).__name__}; "
+                f"give one action for each live agent in env.agents ({list(agents)})"
             )
-        out.append(index)
-    if len(actions) != len(out):
-        extra = [k for k in actions if k not in set(agents)]
-        raise ValueError(f"actions given for unknown or finished agents {extra}; live agents are {list(agents)}")
-    return out
+        try:
+            values = [actions[agent] for agent in agents]
+        except KeyError:
+            values = None
+        if values is None or len(actions) != len(agents):
+            raise _wrong_agents(actions, agents)
+        n = self._n
+        if n:  # the common case, plain ints in range, costs one loop (faster than all())
+            for value in values:
+                if type(value) is not int or not 0 <= value < n:
+                    break
+            else:
+                return values
+        checks = self._checks
+        return [checks[agent](agent, value) for agent, value in zip(agents, values)]
+
+    def one(self, agent: str, value: Any) -> Any:
+        """One agent's action, checked against its space (``ValueError`` if it is outside)."""
+        return self._checks[agent](agent, value)
+
+
+def _wrong_agents(actions: Mapping[str, Any], agents: Sequence[str]) -> ValueError:
+    live = set(agents)
+    missing = [agent for agent in agents if agent not in actions]
+    extra = [key for key in actions if key not in live]
+    problems = []
+    if missing:
+        problems.append(f"no action for agent{'s' * (len(missing) > 1)} {', '.join(map(repr, missing))}")
+    if extra:
+        problems.append(f"actions given for unknown or finished agents {extra}")
+    return ValueError(
+        f"{'; '.join(problems)}: every live agent in env.agents needs exactly one action; env.agents is {list(agents)}"
+    )
+
+
+_SHORT = reprlib.Repr()
+_SHORT.maxother = 80  # a small array's repr in full, a large one's cut
+
+
+def _rejected(agent: str, value: Any, space: str, wanted: str) -> ValueError:
+    return ValueError(f"action {_SHORT.repr(value)} for agent {agent!r} is not in {space}: give {wanted}")
+
+
+def _as_array(value: Any, kinds: str) -> np.ndarray | None:
+    """``value`` as an array whose dtype kind is one of ``kinds``, or None (strings, objects, ragged lists)."""
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError):
+        return None
+    return array if array.dtype.kind in kinds else None
+
+
+class _DiscreteCheck:
+    """Discrete(n): a Python or numpy int (not a bool), or an int array of one element."""
+
+    def __init__(self, space: spaces.Discrete) -> None:
+        if int(space.start) != 0:
+            raise TypeError(f"ActionChecker checks Discrete spaces that start at 0, not {space}")
+        self.n = int(space.n)
+
+    def check(self, agent: str, value: Any) -> int:
+        if type(value) is int or isinstance(value, np.integer):
+            index = int(value)
+        elif isinstance(value, np.ndarray) and value.dtype.kind in "iu" and value.size == 1 and value.ndim <= 1:
+            index = int(value.reshape(()))
+        else:
+            index = -1
+        if not 0 <= index < self.n:
+            raise _rejected(agent, value, f"Discrete({self.n})", f"an int in 0..{self.n - 1}")
+        return index
+
+
+class _MultiDiscreteCheck:
+    """MultiDiscrete(nvec) of one dimension: a sequence or array of ints with entry i in 0..nvec[i]-1."""
+
+    def __init__(self, space: spaces.MultiDiscrete) -> None:
+        self.nvec = np.asarray(space.nvec)
+        if self.nvec.ndim != 1:
+            raise TypeError(f"ActionChecker checks one-dimensional MultiDiscrete spaces, not {space}")
+        self.name = f"MultiDiscrete([{', '.join(map(str, self.nvec.tolist()))}])"
+        ranges = ", ".join(f"0..{n - 1}" for n in self.nvec.tolist())
+        self.wanted = f"{len(self.nvec)} ints, in {ranges}"
+
+    def check(self, agent: str, value: Any) -> np.ndarray:
+        array = _as_array(value, "iu")
+        if array is None or array.shape != self.nvec.shape or not ((array >= 0) & (array < self.nvec)).all():
+            raise _rejected(agent, value, self.name, self.wanted)
+        return array
+
+
+class _BoxCheck:
+    """One-dimensional Box of one low and one high bound: an array or sequence of numbers inside it."""
+
+    def __init__(self, space: spaces.Box) -> None:
+        low, high = np.unique(space.low), np.unique(space.high)
+        if len(space.shape) != 1 or len(low) != 1 or len(high) != 1:
+            raise TypeError(f"ActionChecker checks one-dimensional Box spaces with one low and one high, not {space}")
+        self.low, self.high, self.shape, self.name = float(low[0]), float(high[0]), space.shape, str(space)
+        self.wanted = f"{space.shape[0]} finite floats in [{self.low:g}, {self.high:g}] (an array or a list)"
+
+    def check(self, agent: str, value: Any) -> np.ndarray:
+        array = _as_array(value, "iuf")
+        if array is not None and array.shape == self.shape:
+            array = array.astype(np.float64, copy=False)
+            # min/max are NaN when any entry is, and NaN fails both comparisons
+            if self.low <= array.min() and array.max() <= self.high:
+                return array
+        raise _rejected(agent, value, self.name, self.wanted)

@@ -9,6 +9,7 @@ from gymnasium import logger, spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
+from troupe_envs._utils.actions import ActionChecker
 from troupe_envs._utils.viewer import Viewer
 
 
@@ -16,14 +17,16 @@ class TroupeParallelEnv(ParallelEnv):
     """A ``ParallelEnv`` base: subclasses set the spaces and implement the game.
 
     Subclasses fill ``possible_agents``, ``observation_spaces``,
-    ``action_spaces`` and ``state_space``, call :meth:`_seed` at the start of
-    ``reset`` and :meth:`_check_running` at the start of ``step``, and draw
-    with :meth:`_render_frame` (and :meth:`_render_text` for ``"ansi"``).
+    ``action_spaces``, ``state_space`` and ``_actions`` (an
+    :class:`ActionChecker` of their action spaces), call :meth:`_seed` at the
+    start of ``reset`` and begin ``step`` with :meth:`_checked_actions`, and
+    draw with :meth:`_render_frame` (and :meth:`_render_text` for ``"ansi"``).
     """
 
     metadata: dict[str, Any]
     observation_spaces: dict[str, spaces.Space]
     action_spaces: dict[str, spaces.Space]
+    _actions: ActionChecker
 
     def __init__(self, render_mode: str | None, task_id: str | None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -76,11 +79,18 @@ class TroupeParallelEnv(ParallelEnv):
         self._started = True
         return self._rng
 
-    def _check_running(self) -> None:
+    def _checked_actions(self, actions: dict[str, Any]) -> list[Any]:
+        """The live agents' actions in ``self.agents`` order, after checking that the episode runs.
+
+        Raises ``RuntimeError`` before ``reset()`` and after the episode ended,
+        and ``ValueError`` (from :class:`ActionChecker`) for bad actions, before
+        anything in the game changes.
+        """
         if not self.agents:
             raise RuntimeError(
                 "step() called before reset()" if not self._started else "the episode is over; call reset() first"
             )
+        return self._actions.joint(actions, self.agents)
 
     def _require_started(self, what: str) -> None:
         if not self._started:

@@ -16,7 +16,7 @@ ALIASES = {"max_episode_steps": "max_cycles"}
 
 def parallel_env(render_mode: str | None = None, task_id: str | None = None, **params: Any) -> LBFEnv:
     """An LBF ``ParallelEnv``; ``params`` are the fields of :class:`LBFConfig`."""
-    config = build_config(LBFConfig, params, "lbf", ALIASES)
+    config = build_config(LBFConfig, params, ALIASES)
     return LBFEnv(config, render_mode=render_mode, task_id=task_id)
 
 

@@ -2,36 +2,30 @@
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
+
+from troupe_envs._utils.params import Params, param
 
 LevelSpec = int | Sequence[int]
 
 
 def _per_item(value: LevelSpec | None, count: int, name: str) -> tuple[int, ...] | None:
-    """Expand a scalar level to one per item, or check a per-item sequence."""
+    """Expand a scalar level to one per item, or check the length of a per-item tuple (checked, canonical)."""
     if value is None:
         return None
-    if isinstance(value, bool):
-        raise ValueError(f"{name} must be an int or a sequence of ints, got {value!r}")
     if isinstance(value, int):
-        values = (value,) * count
-    else:
-        values = tuple(value)
-        if len(values) != count:
-            raise ValueError(
-                f"{name} has {len(values)} entries but there are {count} items; "
-                f"give a single int or exactly {count} values"
-            )
-    for v in values:
-        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-            raise ValueError(f"{name} entries must be ints >= 1, got {value!r}")
-    return values
+        return (value,) * count
+    if len(value) != count:
+        raise ValueError(
+            f"lbf: {name} has {len(value)} entries but there are {count} items; "
+            f"give a single int or exactly {count} values"
+        )
+    return value
 
 
 @dataclass(frozen=True)
-class LBFConfig:
+class LBFConfig(Params):
     """All parameters of the original ``lbforaging.ForagingEnv`` (v3 rules).
 
     ``field_size`` may be an int (square grid) or ``(rows, cols)``.
@@ -40,66 +34,47 @@ class LBFConfig:
     (the original calls it ``max_episode_steps``); reaching it is a truncation.
     """
 
-    players: int = 2
-    field_size: int | tuple[int, int] = 8
-    max_num_food: int = 3
-    sight: int | None = None
-    max_cycles: int = 50
+    label = "lbf"
+    players: int = param(2, ge=1)
+    field_size: int | tuple[int, int] = param(8, ge=3, note="at least 3x3: food spawns away from the border")
+    max_num_food: int = param(3, ge=1)
+    sight: int | None = param(None, ge=1, note="None sees the whole field")
+    max_cycles: int = param(50, ge=1)
     force_coop: bool = False
-    min_player_level: LevelSpec = 1
-    max_player_level: LevelSpec = 2
-    min_food_level: LevelSpec = 1
-    max_food_level: LevelSpec | None = None
+    min_player_level: int | Sequence[int] = param(1, ge=1)
+    max_player_level: int | Sequence[int] = param(2, ge=1)
+    min_food_level: int | Sequence[int] = param(1, ge=1)
+    max_food_level: int | Sequence[int] | None = param(None, ge=1)
     normalize_reward: bool = True
     grid_observation: bool = False
     observe_agent_levels: bool = True
-    penalty: float = 0.0
+    penalty: float = param(0.0, ge=0)
 
     def __post_init__(self) -> None:
-        if isinstance(self.players, bool) or not isinstance(self.players, int) or self.players < 1:
-            raise ValueError(f"players must be an int >= 1, got {self.players!r}")
+        super().__post_init__()
         rows, cols = self.shape
-        if rows < 3 or cols < 3:
-            raise ValueError(
-                f"field_size must be at least 3x3 (food spawns away from the border), got {self.field_size!r}"
-            )
         if self.players > rows * cols:
-            raise ValueError(f"{self.players} players do not fit on a {rows}x{cols} field")
-        if not isinstance(self.max_num_food, int) or self.max_num_food < 1:
-            raise ValueError(f"max_num_food must be an int >= 1, got {self.max_num_food!r}")
-        if self.sight is not None and (not isinstance(self.sight, int) or self.sight < 1):
-            raise ValueError(f"sight must be an int >= 1 or None (full view), got {self.sight!r}")
-        if not isinstance(self.max_cycles, int) or self.max_cycles < 1:
-            raise ValueError(f"max_cycles must be an int >= 1, got {self.max_cycles!r}")
-        if not isinstance(self.penalty, int | float) or self.penalty < 0:
-            raise ValueError(f"penalty must be a number >= 0, got {self.penalty!r}")
-        pmin = self.player_level_bounds[0]
-        pmax = self.player_level_bounds[1]
+            raise ValueError(f"lbf: {self.players} players do not fit on a {rows}x{cols} field")
+        pmin, pmax = self.player_level_bounds
         for i, (lo, hi) in enumerate(zip(pmin, pmax, strict=True)):
             if lo > hi:
-                raise ValueError(f"min_player_level {lo} > max_player_level {hi} for player {i}")
+                raise ValueError(f"lbf: min_player_level {lo} > max_player_level {hi} for player {i}")
         fmin, fmax = self.food_level_bounds
         if fmax is not None:
             for i, (lo, hi) in enumerate(zip(fmin, fmax, strict=True)):
                 if lo > hi:
-                    raise ValueError(f"min_food_level {lo} > max_food_level {hi} for food {i}")
-
-    @classmethod
-    def parameter_names(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in dataclasses.fields(cls))
+                    raise ValueError(f"lbf: min_food_level {lo} > max_food_level {hi} for food {i}")
+        elif not self.force_coop and max(fmin) > sum(sorted(pmin)[:3]):
+            raise ValueError(
+                f"lbf: min_food_level {max(fmin)} can exceed the food's maximum level, the sum of the three "
+                f"lowest player levels drawn (as low as {sum(sorted(pmin)[:3])} with min_player_level "
+                f"{self.min_player_level!r}); give max_food_level, or raise min_player_level"
+            )
 
     @property
     def shape(self) -> tuple[int, int]:
         size = self.field_size
-        if isinstance(size, int) and not isinstance(size, bool):
-            return size, size
-        try:
-            rows, cols = size
-        except (TypeError, ValueError):
-            raise ValueError(f"field_size must be an int or (rows, cols), got {size!r}") from None
-        if not all(isinstance(v, int) and not isinstance(v, bool) for v in (rows, cols)):
-            raise ValueError(f"field_size must be an int or (rows, cols), got {size!r}")
-        return rows, cols
+        return (size, size) if isinstance(size, int) else size
 
     @property
     def view(self) -> int:

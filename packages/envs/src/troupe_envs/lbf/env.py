@@ -23,7 +23,7 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from troupe_envs._utils.actions import discrete_actions
+from troupe_envs._utils.actions import ActionChecker
 from troupe_envs._utils.base import TroupeParallelEnv
 from troupe_envs.lbf import observations
 from troupe_envs.lbf.config import LBFConfig
@@ -47,6 +47,7 @@ class LBFEnv(TroupeParallelEnv):
         self.possible_agents = [f"agent_{i}" for i in range(config.players)]
         self.observation_spaces = {a: observations.observation_space(config) for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(6) for a in self.possible_agents}
+        self._actions = ActionChecker(self.action_spaces)
         self.state_space = observations.state_space(config)
         self.max_cycles = config.max_cycles
         self._game = ForagingGame(config)
@@ -62,9 +63,9 @@ class LBFEnv(TroupeParallelEnv):
         return obs, self._infos()
 
     def step(self, actions: dict[str, Any]):
-        self._check_running()
+        chosen = self._checked_actions(actions)
         game = self._game
-        rewards = game.step(discrete_actions(actions, self.agents, 6))
+        rewards = game.step(chosen)
         agents = self.possible_agents
         terminated = not game.food_cells
         truncated = not terminated and game.current_step >= self.max_cycles

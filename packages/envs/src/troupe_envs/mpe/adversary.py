@@ -10,9 +10,12 @@ good agents ``-min_good |good - goal| + |adversary - goal|``, the adversary
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, Scenario
+from troupe_envs._utils.params import param
+from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, MPEConfig, Scenario
 from troupe_envs.mpe.world import World
 
 ADVERSARY_COLOR = (0.85, 0.35, 0.35)
@@ -20,13 +23,20 @@ GOOD_COLOR = (0.35, 0.35, 0.85)
 GOAL_COLOR = (0.15, 0.65, 0.15)
 
 
+@dataclass(frozen=True)
+class AdversaryConfig(MPEConfig):
+    label = "mpe adversary"
+    n_good: int = param(2, ge=1)
+
+
 class Adversary(Scenario):
+    config_class = AdversaryConfig
     name = "adversary"
     dim_c = 2
 
-    def __init__(self, n_good: int = 2) -> None:
-        if n_good < 1:
-            raise ValueError(f"adversary needs n_good >= 1, got {n_good}")
+    def __init__(self, config: AdversaryConfig) -> None:
+        super().__init__(config)
+        n_good = config.n_good
         good = [AgentSpec(f"agent_{i}", size=0.15, color=GOOD_COLOR) for i in range(n_good)]
         self.agents = (AgentSpec("adversary_0", size=0.15, color=ADVERSARY_COLOR), *good)
         self.landmarks = tuple(LandmarkSpec(size=0.08, color=(0.15, 0.15, 0.15)) for _ in range(n_good))

@@ -15,20 +15,18 @@ observation, and the agent no longer appears in ``possible_agents``.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
 from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 
-from troupe_envs._utils.actions import discrete_actions
+from troupe_envs._utils.actions import ActionChecker
 from troupe_envs._utils.base import TroupeParallelEnv
 from troupe_envs.mpe.rendering import render_rgb
 from troupe_envs.mpe.scenario import Layout, Scenario
 
 # Discrete move i -> unit force direction, as the original's integer actions.
 MOVES = np.array([[0.0, 0.0], [-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]])
-Policy = Callable[[np.ndarray], Any]
 
 
 class MPEEnv(TroupeParallelEnv):
@@ -41,32 +39,23 @@ class MPEEnv(TroupeParallelEnv):
         "is_parallelizable": True,
     }
 
-    def __init__(
-        self,
-        scenario: Scenario,
-        max_cycles: int = 25,
-        continuous_actions: bool = False,
-        opponent_policy: Mapping[str, Policy] | None = None,
-        render_mode: str | None = None,
-        task_id: str | None = None,
-    ) -> None:
+    def __init__(self, scenario: Scenario, render_mode: str | None = None, task_id: str | None = None) -> None:
+        """Play ``scenario``; its ``config`` also holds the env's parameters (time limit, action kind, opponents)."""
         super().__init__(render_mode, task_id)
-        if not isinstance(max_cycles, int) or max_cycles < 1:
-            raise ValueError(f"max_cycles must be an int >= 1, got {max_cycles!r}")
+        self.config = config = scenario.config
         self.scenario = scenario
         self.metadata = {**self.metadata, "name": f"mpe_{scenario.name}_v0"}
-        self.max_cycles = max_cycles
-        self.continuous_actions = continuous_actions
+        self.max_cycles = config.max_cycles
+        self.continuous_actions = continuous_actions = config.continuous_actions
         names = [a.name for a in scenario.agents]
-        opponents = dict(opponent_policy or {})
+        opponents = dict(config.opponent_policy or {})
         unknown = [k for k in opponents if k not in names]
         if unknown:
-            raise ValueError(f"opponent_policy names unknown agents {unknown}; this scenario's agents are {names}")
-        for name, policy in opponents.items():
-            if not callable(policy):
-                raise ValueError(f"opponent_policy[{name!r}] must be a callable from observation to action")
+            raise ValueError(
+                f"{config.label}: opponent_policy names unknown agents {unknown}; this scenario's agents are {names}"
+            )
         if len(opponents) == len(names):
-            raise ValueError("opponent_policy cannot take every agent; leave at least one to learn")
+            raise ValueError(f"{config.label}: opponent_policy cannot take every agent; leave at least one to learn")
         self._opponents = [(names.index(k), k, p) for k, p in opponents.items()]
         self._learners = np.array([i for i, n in enumerate(names) if n not in opponents])
         self.possible_agents = [names[i] for i in self._learners]
@@ -88,16 +77,17 @@ class MPEEnv(TroupeParallelEnv):
         self._index = scenario.observation_indices(self._layout)
         sizes = [len(ix) for ix in self._index]
         all_obs_spaces = [spaces.Box(-np.inf, np.inf, (d,), np.float32) for d in sizes]
+        #: every scenario agent's observation space, fixed-policy agents included
+        self.all_observation_spaces = dict(zip(names, all_obs_spaces))
         if continuous_actions:
             all_action_spaces = [spaces.Box(0.0, 1.0, (n,), np.float32) for n in self._n_actions]
         else:
             all_action_spaces = [spaces.Discrete(n) for n in self._n_actions]
-        self._all_action_spaces = all_action_spaces
+        self._actions = ActionChecker(dict(zip(names, all_action_spaces)))
         self.observation_spaces = {names[i]: all_obs_spaces[i] for i in self._learners}
         self.action_spaces = {names[i]: all_action_spaces[i] for i in self._learners}
         state_size = sum(sizes[i] for i in self._learners)
         self.state_space = spaces.Box(-np.inf, np.inf, (state_size,), np.float32)
-        self._uniform_discrete = not continuous_actions and len(set(self._n_actions[i] for i in self._learners)) == 1
         self._masks = [np.ones(n, np.int8) for n in self._n_actions]
         self._obs: list[np.ndarray] = []
         self.steps = 0
@@ -118,17 +108,16 @@ class MPEEnv(TroupeParallelEnv):
         return self._learner_obs(), self._infos()
 
     def step(self, actions: dict[str, Any]):
-        self._check_running()
+        chosen = self._checked_actions(actions)
         n = self.scenario.n_agents
         world = self.world
-        chosen = self._learner_actions(actions)
         if self._opponents:
             learned = chosen
             chosen = [None] * n
             for i, value in zip(self._learners, learned):
                 chosen[i] = value
             for i, name, policy in self._opponents:
-                chosen[i] = self._check_opponent_action(name, i, policy(self._obs[i]))
+                chosen[i] = self._check_opponent_action(name, policy(self._obs[i]))
         if self.continuous_actions:
             u = np.zeros((n, 2))
             for i, a in enumerate(chosen):
@@ -230,44 +219,9 @@ class MPEEnv(TroupeParallelEnv):
         masks = self._masks
         return {name: {"action_mask": masks[i].copy()} for name, i in zip(self.possible_agents, self._learners)}
 
-    def _learner_actions(self, actions: Mapping[str, Any]) -> list[Any]:
-        if not self.continuous_actions:
-            if self._uniform_discrete:
-                return discrete_actions(actions, self.agents, self._n_actions[self._learners[0]])
-            try:  # the common case: plain ints for exactly the live agents
-                out = [actions[a] for a in self.possible_agents]
-                if len(out) == len(actions) and all(
-                    type(a) is int and 0 <= a < self._n_actions[i] for a, i in zip(out, self._learners)
-                ):
-                    return out
-            except (KeyError, TypeError):
-                pass
-        if not isinstance(actions, Mapping):
-            raise ValueError(f"actions must be a dict from agent id to action, got {type(actions).__name__}")
-        extra = [k for k in actions if k not in self.possible_agents]
-        if extra:
-            raise ValueError(f"actions given for unknown agents {extra}; live agents are {self.agents}")
-        out = []
-        for name, i in zip(self.possible_agents, self._learners):
-            if name not in actions:
-                raise ValueError(f"no action for agent {name!r}; step() needs one action for each of {self.agents}")
-            out.append(self._check_action(name, i, actions[name]))
-        return out
-
-    def _check_action(self, name: str, i: int, value: Any) -> Any:
-        space = self._all_action_spaces[i]
-        if isinstance(space, spaces.Discrete):
-            return discrete_actions({name: value}, [name], int(space.n))[0]
-        arr = np.asarray(value, dtype=np.float64) if np.ndim(value) == 1 else None
-        if arr is None or arr.shape != space.shape or not np.all((arr >= 0.0) & (arr <= 1.0)):
-            raise ValueError(
-                f"action {value!r} for agent {name!r} is not in {space}: give {space.shape[0]} floats in [0, 1]"
-            )
-        return arr
-
-    def _check_opponent_action(self, name: str, i: int, value: Any) -> Any:
+    def _check_opponent_action(self, name: str, value: Any) -> Any:
         try:
-            return self._check_action(name, i, value)
+            return self._actions.one(name, value)
         except ValueError as err:
             raise ValueError(f"opponent_policy[{name!r}] returned a bad action: {err}") from None
 

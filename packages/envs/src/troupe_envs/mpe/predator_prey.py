@@ -13,10 +13,12 @@ below 1 and ``min(exp(2x - 2), 10)`` beyond.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, Scenario
+from troupe_envs._utils.params import param
+from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, MPEConfig, Scenario
 from troupe_envs.mpe.world import World
 
 PREDATOR_COLOR = (0.85, 0.35, 0.35)
@@ -32,13 +34,22 @@ def boundary_penalty(x: float) -> float:
     return min(math.exp(2.0 * x - 2.0), 10.0)
 
 
+@dataclass(frozen=True)
+class PredatorPreyConfig(MPEConfig):
+    label = "mpe predator_prey"
+    n_predators: int = param(3, ge=1)
+    n_prey: int = param(1, ge=1)
+    n_obstacles: int = param(2, ge=0)
+
+
 class PredatorPrey(Scenario):
+    config_class = PredatorPreyConfig
     name = "predator_prey"
     dim_c = 2
 
-    def __init__(self, n_predators: int = 3, n_prey: int = 1, n_obstacles: int = 2) -> None:
-        if n_predators < 1 or n_prey < 1 or n_obstacles < 0:
-            raise ValueError("predator_prey needs n_predators >= 1, n_prey >= 1 and n_obstacles >= 0")
+    def __init__(self, config: PredatorPreyConfig) -> None:
+        super().__init__(config)
+        n_predators, n_prey, n_obstacles = config.n_predators, config.n_prey, config.n_obstacles
         self.agents = tuple(
             AgentSpec(f"adversary_{i}", size=0.075, collide=True, accel=3.0, max_speed=1.0, color=PREDATOR_COLOR)
             for i in range(n_predators)

@@ -10,11 +10,29 @@ below at each reset, so building every observation costs one gather each.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
+from troupe_envs._utils.params import Params, param
 from troupe_envs.mpe.world import World
+
+Policy = Callable[[np.ndarray], Any]
+
+
+@dataclass(frozen=True)
+class MPEConfig(Params):
+    """The parameters every scenario has; each scenario's config adds its own.
+
+    ``opponent_policy`` hands agents to fixed policies ``fn(observation) -> action``.
+    """
+
+    label: ClassVar[str] = "mpe"
+    max_cycles: int = param(25, ge=1)
+    continuous_actions: bool = False
+    opponent_policy: Mapping[str, Policy] | None = None
 
 
 @dataclass(frozen=True)
@@ -71,14 +89,22 @@ class Layout:
 
 
 class Scenario:
-    """Base class; subclasses fill in the specs and the three methods."""
+    """Base class; subclasses fill in the specs and the three methods.
 
+    A scenario is built from its ``config_class``, the checked parameters of
+    the scenario and of the env that plays it.
+    """
+
+    config_class: ClassVar[type[MPEConfig]] = MPEConfig
     name: str
     agents: tuple[AgentSpec, ...]
     landmarks: tuple[LandmarkSpec, ...]
     dim_c: int = 2
     #: every agent receives the sum of all agents' rewards (the original's ``world.collaborative``)
     shared_reward: bool = False
+
+    def __init__(self, config: MPEConfig) -> None:
+        self.config = config
 
     def reset(self, rng: np.random.Generator, world: World) -> None:
         """Draw the episode's start (same draws, in the same order, as mpe2)."""

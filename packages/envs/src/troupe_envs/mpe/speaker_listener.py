@@ -9,25 +9,35 @@ each receives the sum over both agents.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, Scenario
+from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, MPEConfig, Scenario
 from troupe_envs.mpe.world import World
 
 LANDMARK_COLORS = ((0.65, 0.15, 0.15), (0.15, 0.65, 0.15), (0.15, 0.15, 0.65))
 
 
+@dataclass(frozen=True)
+class SpeakerListenerConfig(MPEConfig):
+    label = "mpe speaker_listener"
+    shared_reward: bool = True
+
+
 class SpeakerListener(Scenario):
+    config_class = SpeakerListenerConfig
     name = "speaker_listener"
     dim_c = 3
 
-    def __init__(self, shared_reward: bool = True) -> None:
+    def __init__(self, config: SpeakerListenerConfig) -> None:
+        super().__init__(config)
         self.agents = (
             AgentSpec("speaker_0", size=0.075, movable=False, utterances=3, color=(0.25, 0.25, 0.25)),
             AgentSpec("listener_0", size=0.075, color=(0.25, 0.25, 0.25)),
         )
         self.landmarks = tuple(LandmarkSpec(size=0.04, color=c) for c in LANDMARK_COLORS)
-        self.shared_reward = shared_reward
+        self.shared_reward = config.shared_reward
         self.goal = 0  # index among the landmarks
 
     def reset(self, rng: np.random.Generator, world: World) -> None:

@@ -10,22 +10,33 @@ every agent receives ``sum_i r_i``.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, Scenario
+from troupe_envs._utils.params import param
+from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, MPEConfig, Scenario
 from troupe_envs.mpe.world import World
 
 
+@dataclass(frozen=True)
+class SpreadConfig(MPEConfig):
+    label = "mpe spread"
+    n_agents: int = param(3, ge=1)
+    shared_reward: bool = True
+
+
 class Spread(Scenario):
+    config_class = SpreadConfig
     name = "spread"
     dim_c = 2
 
-    def __init__(self, n_agents: int = 3, shared_reward: bool = True) -> None:
-        if n_agents < 1:
-            raise ValueError(f"spread needs n_agents >= 1, got {n_agents}")
+    def __init__(self, config: SpreadConfig) -> None:
+        super().__init__(config)
+        n_agents = config.n_agents
         self.agents = tuple(AgentSpec(f"agent_{i}", size=0.15, collide=True) for i in range(n_agents))
         self.landmarks = tuple(LandmarkSpec(size=0.05) for _ in range(n_agents))
-        self.shared_reward = shared_reward
+        self.shared_reward = config.shared_reward
         self._agents = slice(0, n_agents)
         self._landmarks = slice(n_agents, 2 * n_agents)
         self._touching = 2 * 0.15  # two agents overlap below this distance

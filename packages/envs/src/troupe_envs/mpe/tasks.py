@@ -9,10 +9,11 @@ learner.
 
 from __future__ import annotations
 
+import dataclasses
 from functools import partial
 from typing import Any
 
-from troupe_envs.mpe import parallel_env
+from troupe_envs.mpe import SCENARIOS, MPEEnv, parallel_env, scenario_config
 from troupe_envs.registry import register
 
 MPE_TASKS = (
@@ -27,15 +28,27 @@ PRETRAINED_TASKS = (
 )
 
 
-def pretrained_env(scenario: str, opponent: str, **kwargs: Any):
-    """``scenario`` with ``opponent`` played by its shipped pretrained policy."""
+def pretrained_env(
+    scenario: str, opponent: str, render_mode: str | None = None, task_id: str | None = None, **params: Any
+) -> MPEEnv:
+    """``scenario`` with ``opponent`` played by its shipped pretrained policy (unless ``opponent_policy`` names it)."""
     from troupe_envs.mpe.pretrained import load
 
-    policy = load(scenario)
-    if kwargs.get("continuous_actions"):
-        policy = policy.one_hot  # the same move as a continuous action
-    policies = {opponent: policy, **dict(kwargs.pop("opponent_policy", None) or {})}
-    return parallel_env(scenario, opponent_policy=policies, **kwargs)
+    config = scenario_config(scenario, params)
+    policies = dict(config.opponent_policy or {})
+    pretrained = None if opponent in policies else load(scenario)
+    if pretrained is not None:
+        policies = {opponent: pretrained.one_hot if config.continuous_actions else pretrained, **policies}
+    config = dataclasses.replace(config, opponent_policy=policies)
+    env = MPEEnv(SCENARIOS[scenario](config), render_mode=render_mode, task_id=task_id)
+    size = env.all_observation_spaces[opponent].shape[0]
+    if pretrained is not None and size != pretrained.obs_dim:
+        raise ValueError(
+            f"{task_id or scenario}: the pretrained {opponent} was trained on {pretrained.info.get('task')} and takes "
+            f"{pretrained.obs_dim} observation values, but these parameters give it {size}; keep the scenario's "
+            f"sizes or play {opponent} with your own opponent_policy"
+        )
+    return env
 
 
 def register_mpe_tasks() -> None:

@@ -17,7 +17,7 @@ ALIASES = {"max_steps": "max_cycles"}
 
 def parallel_env(render_mode: str | None = None, task_id: str | None = None, **params: Any) -> RWAREEnv:
     """A warehouse ``ParallelEnv``; ``params`` are the fields of :class:`RWAREConfig`."""
-    config = build_config(RWAREConfig, params, "rware", ALIASES)
+    config = build_config(RWAREConfig, params, ALIASES)
     return RWAREEnv(config, render_mode=render_mode, task_id=task_id)
 
 

@@ -21,7 +21,7 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from troupe_envs._utils.actions import discrete_actions
+from troupe_envs._utils.actions import ActionChecker
 from troupe_envs._utils.base import TroupeParallelEnv
 from troupe_envs.rware import observations
 from troupe_envs.rware.config import RWAREConfig
@@ -57,6 +57,7 @@ class RWAREEnv(TroupeParallelEnv):
             self.action_spaces = {a: spaces.MultiDiscrete([5] + [2] * config.msg_bits) for a in self.possible_agents}
         else:
             self.action_spaces = {a: spaces.Discrete(5) for a in self.possible_agents}
+        self._actions = ActionChecker(self.action_spaces)
         self.state_space = observations.state_space(config.n_agents, self._game.n_shelves)
         self._mask = np.ones(5, np.int8)
 
@@ -69,12 +70,12 @@ class RWAREEnv(TroupeParallelEnv):
         return obs, self._infos()
 
     def step(self, actions: dict[str, Any]):
-        self._check_running()
+        chosen = self._checked_actions(actions)
         game, config = self._game, self.config
-        if config.msg_bits:
-            moves, messages = self._multi_actions(actions)
+        if config.msg_bits:  # MultiDiscrete([5, 2, ...]): a move and the message bits
+            moves, messages = [int(a[0]) for a in chosen], [a[1:].tolist() for a in chosen]
         else:
-            moves, messages = discrete_actions(actions, self.agents, 5), None
+            moves, messages = chosen, None
         rewards = game.step(moves, self._rng, messages)
         agents = self.possible_agents
         truncated = game.current_step >= self.max_cycles or (
@@ -109,28 +110,6 @@ class RWAREEnv(TroupeParallelEnv):
                 for a in self.possible_agents
             }
         return {a: {"action_mask": self._mask.copy()} for a in self.possible_agents}
-
-    def _multi_actions(self, actions: dict[str, Any]) -> tuple[list[int], list[list[int]]]:
-        if not isinstance(actions, dict):
-            raise ValueError(f"actions must be a dict from agent id to action, got {type(actions).__name__}")
-        extra = [k for k in actions if k not in self.agents]
-        if extra:
-            raise ValueError(f"actions given for unknown or finished agents {extra}; live agents are {self.agents}")
-        moves, messages = [], []
-        bits = self.config.msg_bits
-        for agent in self.agents:
-            if agent not in actions:
-                raise ValueError(f"no action for agent {agent!r}; step() needs one action for each of {self.agents}")
-            value = np.asarray(actions[agent])
-            ok = value.shape == (1 + bits,) and np.issubdtype(value.dtype, np.integer)
-            if not ok or not (0 <= value[0] < 5 and np.all((value[1:] >= 0) & (value[1:] <= 1))):
-                raise ValueError(
-                    f"action {actions[agent]!r} for agent {agent!r} is not in MultiDiscrete([5{', 2' * bits}]): "
-                    f"give [move in 0..4, {bits} message bits in 0..1]"
-                )
-            moves.append(int(value[0]))
-            messages.append(value[1:].tolist())
-        return moves, messages
 
     @property
     def game(self) -> WarehouseGame:

@@ -35,10 +35,10 @@ class WarehouseGame:
         self.home_cells = [y * self.cols + x for x, y in layout.shelf_cells]  # shelf id -> start cell
         self.n_shelves = len(self.home_cells)
         if self.n > self.rows * self.cols:
-            raise ValueError(f"{self.n} agents do not fit in a {self.rows}x{self.cols} warehouse")
+            raise ValueError(f"rware: n_agents={self.n} robots do not fit in a {self.rows}x{self.cols} warehouse")
         if config.queue_size >= self.n_shelves:
             raise ValueError(
-                f"request_queue_size {config.queue_size} must be below the {self.n_shelves} shelves, "
+                f"rware: request_queue_size {config.queue_size} must be below the {self.n_shelves} shelves, "
                 "so that a delivered request can be replaced by an unrequested shelf"
             )
         # forward target of each (cell, heading), clamped to the grid as the original

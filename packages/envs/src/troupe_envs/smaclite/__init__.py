@@ -16,7 +16,7 @@ ALIASES = {"max_episode_steps": "max_cycles", "time_limit": "max_cycles", "map":
 
 def parallel_env(render_mode: str | None = None, task_id: str | None = None, **params: Any) -> SMACliteEnv:
     """A SMAC-lite ``ParallelEnv``; ``params`` are the fields of :class:`SMACliteConfig`."""
-    config = build_config(SMACliteConfig, params, "smaclite", ALIASES)
+    config = build_config(SMACliteConfig, params, ALIASES)
     return SMACliteEnv(config, render_mode=render_mode, task_id=task_id)
 
 

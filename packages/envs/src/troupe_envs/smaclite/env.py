@@ -18,14 +18,15 @@ says who won) and is truncated at the map's time limit (SMAC's per map).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
-from typing import Any, ClassVar
+from dataclasses import dataclass
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from gymnasium import spaces
 
-from troupe_envs._utils.actions import discrete_actions
+from troupe_envs._utils.actions import ActionChecker
 from troupe_envs._utils.base import TroupeParallelEnv
+from troupe_envs._utils.params import Params, param
 from troupe_envs.smaclite.battle import Battle
 from troupe_envs.smaclite.maps import MapSpec, load_map
 from troupe_envs.smaclite.observations import ObservationBuilder
@@ -35,24 +36,26 @@ ACTION_NAMES = ("no-op", "stop", "north", "south", "east", "west")
 
 
 @dataclass(frozen=True)
-class SMACliteConfig:
-    """Parameters (SMAC's names and defaults)."""
+class SMACliteConfig(Params):
+    """Parameters (SMAC's names and defaults).
 
-    map_name: str = "3m"  # a shipped map or a path to a map .json
-    max_cycles: int | None = None  # None: the map's time limit
+    ``map_name`` is a shipped map or a path to a map ``.json``; with
+    ``unavailable_actions="stop"`` a masked action stops the unit (a dead one
+    no-ops) instead of raising.
+    """
+
+    label = "smaclite"
+    map_name: str = "3m"
+    max_cycles: int | None = param(None, ge=1, note="None: the map's time limit")
     reward_only_positive: bool = True
-    reward_death_value: float = 10.0
-    reward_win: float = 200.0
+    reward_death_value: float = param(10.0, ge=0)
+    reward_win: float = param(200.0, ge=0)
     reward_defeat: float = 0.0
-    reward_negative_scale: float = 0.5
+    reward_negative_scale: float = param(0.5, ge=0)
     reward_scale: bool = True
-    reward_scale_rate: float = 20.0
+    reward_scale_rate: float = param(20.0, gt=0)
     state_last_action: bool = True
-    unavailable_actions: str = "raise"  # or "stop": a masked action stops the unit (a dead one no-ops)
-
-    @classmethod
-    def parameter_names(cls) -> list[str]:
-        return [f.name for f in fields(cls)]
+    unavailable_actions: Literal["raise", "stop"] = "raise"
 
 
 class SMACliteEnv(TroupeParallelEnv):
@@ -76,13 +79,9 @@ class SMACliteEnv(TroupeParallelEnv):
         self.possible_agents = [f"agent_{i}" for i in range(b.n_agents)]
         self.observation_spaces = {a: spaces.Box(-1.0, 1.0, (ob.obs_dim,), np.float32) for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(ob.n_actions) for a in self.possible_agents}
+        self._actions = ActionChecker(self.action_spaces)
         self.state_space = spaces.Box(-1.0, 1.0, (ob.state_dim,), np.float32)
-        if config.unavailable_actions not in ("raise", "stop"):
-            raise ValueError(f"unavailable_actions must be 'raise' or 'stop', got {config.unavailable_actions!r}")
-        limit = config.max_cycles if config.max_cycles is not None else self.map.time_limit
-        if not isinstance(limit, int) or limit < 1:
-            raise ValueError(f"max_cycles must be an int >= 1, got {limit!r}")
-        self.max_cycles = limit
+        self.max_cycles = config.max_cycles if config.max_cycles is not None else self.map.time_limit
         enemies = slice(b.n_agents, None)
         self.max_reward = (
             b.n_enemies * config.reward_death_value
@@ -107,8 +106,7 @@ class SMACliteEnv(TroupeParallelEnv):
         return self._observations(), self._infos()
 
     def step(self, actions: dict[str, Any]):
-        self._check_running()
-        chosen = discrete_actions(actions, self.agents, self.n_actions)
+        chosen = self._checked_actions(actions)
         for i, action in enumerate(chosen):
             if not self._masks[i, action]:
                 if self.config.unavailable_actions == "raise":

@@ -103,6 +103,8 @@ def parse_map(data: dict[str, Any], where: str = "map") -> MapSpec:
         name = str(data["name"])
     except (KeyError, TypeError, ValueError) as err:
         raise MapError(f"{where}: needs 'name', 'size' [width, height] and 'time_limit' ({err})") from None
+    if time_limit < 1 or not (width > 0 and height > 0):
+        raise MapError(f"{where}: needs a positive 'size' and a 'time_limit' of at least 1 step")
     allies, ally_pos = _layout(data.get("allies"), f"{where} allies", -1.0)
     enemies, enemy_pos = _layout(data.get("enemies"), f"{where} enemies", 1.0)
     types = tuple(data.get("unit_types") or ())
