@@ -109,7 +109,7 @@ def test_gumbel_softmax_by_hand():
 
 # ------------------------------------------------------------ common reward
 def test_shared_reward_algorithms_say_so():
-    with pytest.raises(ValueError, match="team reward only"):
+    with pytest.raises(TypeError, match="COMA has no hyperparameter 'common_reward'"):  # the team reward only
         COMA([small_lbf] * 2, n_envs=2, common_reward=False)
     # the others train each agent on its own reward, e.g. the adversary task's opposite rewards
     model = IA2C([lambda: troupe_envs.make("mpe/adversary-v0")] * 2, n_envs=2, common_reward=False, seed=0)
@@ -204,7 +204,6 @@ def test_evaluations_sample_the_policy_unless_greedy(cls, greedy):
     logits, _ = model.policy.act(obs, None)
     actions, _ = model._policy_step(obs, avail, None, "evaluate")
     assert np.array_equal(actions, logits.argmax(-1)) == greedy
-    assert model.evaluation_deterministic == greedy
     explored, _ = model._policy_step(obs, avail, None, "explore")  # exploring always samples
     assert not np.array_equal(explored, logits.argmax(-1))
 
@@ -257,10 +256,10 @@ def test_maddpg_actor_loss_takes_the_other_agents_actions_from_the_buffer_or_the
     buffer_actions = [th.nn.functional.one_hot(th.full((2, 3, N), a), s.n_actions).float() for a in (0, 1)]
     losses = []
     for onehot in buffer_actions:
-        th.manual_seed(1)  # the same Gumbel noise
+        model.torch_rng.manual_seed(1)  # the same Gumbel noise
         losses.append(float(model.actor_loss(obs, states, avail, onehot, mask)))
     assert (losses[0] != losses[1]) == (others == "buffer")
-    th.manual_seed(1)
+    model.torch_rng.manual_seed(1)
     model.actor_loss(obs, states, avail, buffer_actions[0], mask).backward()  # reaches the actor
     assert model.policy.fc1[0].weight.grad.abs().sum() > 0
     with pytest.raises(ValueError, match="'buffer' or 'policy'"):

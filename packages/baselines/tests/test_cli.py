@@ -60,7 +60,7 @@ def test_bad_arguments_are_explained(tmp_path, capsys):
         return capsys.readouterr().err
 
     assert "give --algo and --env" in refused(["--no-progress"])
-    assert "unknown hyperparameter" in refused(["--algo", "qmix", "--out", str(tmp_path), *SMALL, "--set", "lr=1"])
+    assert "has no hyperparameter 'lr'" in refused(["--algo", "qmix", "--out", str(tmp_path), *SMALL, "--set", "lr=1"])
     assert "unknown task" in refused(["--algo", "qmix", "--env", "lbf/nope-v0", "--out", str(tmp_path)])
     assert "not a run folder" in refused(["--resume", str(tmp_path)])
     assert not list(tmp_path.iterdir())

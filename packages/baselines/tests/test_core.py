@@ -11,7 +11,7 @@ from pettingzoo import ParallelEnv
 import troupe_envs
 from troupe_baselines import IQL, QMIX, VDN, ModelFileError, MultiAgentEnvAdapter
 from troupe_baselines.common.buffers import EpisodeReplayBuffer
-from troupe_baselines.common.networks import QMixer
+from troupe_baselines.qmix import QMixer
 
 
 def small_lbf():
@@ -199,8 +199,8 @@ def test_damaged_and_mismatched_files_are_explained(tmp_path):
         VDN.load(broken)
     with pytest.raises(ModelFileError, match="does not exist"):
         VDN.load(tmp_path / "missing.zip")
-    with pytest.raises(TypeError, match="unknown hyperparameter"):
-        VDN(small_lbf(), lr=1e-3)
+    with pytest.raises(TypeError, match=r"VDN has no hyperparameter 'learning_rat' \(did you mean 'learning_rate'\?\)"):
+        VDN(small_lbf(), learning_rat=1e-3)
 
 
 @pytest.mark.parametrize(
@@ -359,8 +359,8 @@ def test_iql_learns_individual_rewards_and_the_mixers_refuse_them():
     model = IQL(troupe_envs.make("mpe/adversary-v0"), common_reward=False, seed=0, batch_size=4)
     model.learn(300)
     assert model.n_updates > 0
-    for cls in (VDN, QMIX):
-        with pytest.raises(ValueError, match="team reward only"):
+    for cls in (VDN, QMIX):  # the mixers learn the team reward: they have no such hyperparameter
+        with pytest.raises(TypeError, match=f"{cls.__name__} has no hyperparameter 'common_reward'"):
             cls(troupe_envs.make("mpe/adversary-v0"), common_reward=False)
 
 
@@ -474,3 +474,35 @@ def test_a_model_file_with_refused_hyperparameters_is_a_model_file_error(tmp_pat
             archive.writestr(name, data)
     with pytest.raises(ModelFileError, match=r"refuses.*gamma"):
         VDN.load(path)
+
+
+def test_predict_acts_as_evaluations_do_with_evaluation_true():
+    env = small_lbf()
+    obs, infos = env.reset(seed=3)
+    masks = {a: i["action_mask"] for a, i in infos.items()}
+    model = QMIX(small_lbf(), seed=0, batch_size=4, evaluation_epsilon=1.0)  # evaluations act at random
+    greedy = {tuple(model.predict(obs, action_masks=masks)[0].values()) for _ in range(30)}
+    assert len(greedy) == 1  # deterministic=True: SB3's meaning, the greedy action
+    evaluated = {tuple(model.predict(obs, action_masks=masks, evaluation=True)[0].values()) for _ in range(30)}
+    assert len(evaluated) > 1  # evaluation_epsilon 1: as model.evaluate acts
+    model = QMIX(small_lbf(), seed=0, batch_size=4, evaluation_epsilon=0.0)
+    assert {tuple(model.predict(obs, action_masks=masks, evaluation=True)[0].values()) for _ in range(30)} == greedy
+
+
+def test_two_models_in_one_process_do_not_disturb_each_other():
+    from troupe_baselines import COMA, MADDPG
+
+    def make(cls, seed, **hyper):
+        return cls([small_lbf] * hyper.get("n_envs", 1), seed=seed, **hyper)
+
+    for cls, hyper in ((MADDPG, {"batch_size": 4}), (COMA, {"n_envs": 2})):  # both draw torch random numbers
+        alone = make(cls, 5, **hyper).learn(300).get_parameters()
+        th.manual_seed(123)
+        before = th.get_rng_state()
+        b = make(cls, 5, **hyper)
+        make(MADDPG, 9, batch_size=4).learn(300)  # another model trains between B's construction and training
+        after = b.learn(300).get_parameters()
+        assert th.equal(th.get_rng_state(), before)  # torch's global generator is not the models'
+        for name, state in alone.items():
+            for key, tensor in state.items():
+                assert th.equal(tensor, after[name][key]), (cls.__name__, name, key)

@@ -5,8 +5,6 @@
 >>> model = QMIX(troupe_envs.make("lbf/8x8-2p-3f-v0"), seed=0).learn(50_000)
 """
 
-__version__ = "0.1.0"
-
 from troupe_baselines.central_v import CentralV
 from troupe_baselines.coma import COMA
 from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter
@@ -18,6 +16,7 @@ from troupe_baselines.maddpg import MADDPG
 from troupe_baselines.mappo import MAPPO
 from troupe_baselines.qmix import QMIX
 from troupe_baselines.vdn import VDN
+from troupe_baselines.version import __version__
 
 ALGORITHMS = {
     "iql": IQL,

@@ -161,7 +161,7 @@ def _new_run(args: argparse.Namespace) -> _Run:
     formats = log_formats(args.log_formats)
     cls = ALGORITHMS[args.algo]
     hyper = hyperparameters(args.config, args.set, cls.config_class)
-    n_envs = cls.config_class(**{**cls.defaults, **hyper}).n_envs  # checks the values before any env is made
+    n_envs = cls.config_class(**hyper).n_envs  # checks the values before any env is made
     factory = make_env_factory(args.env)
     model = cls([factory for _ in range(n_envs)], seed=args.seed, n_threads=args.threads, **hyper)
     safe_env = args.env.replace("/", "_").replace(":", "_")
@@ -274,9 +274,7 @@ def render_episode(model, env, seed: int) -> list[np.ndarray]:
     hidden = None
     while env.agents:
         masks = {a: i["action_mask"] for a, i in infos.items() if isinstance(i, dict) and "action_mask" in i}
-        actions, hidden = model.predict(
-            obs, state=hidden, action_masks=masks, deterministic=model.evaluation_deterministic
-        )
+        actions, hidden = model.predict(obs, state=hidden, action_masks=masks, evaluation=True)
         obs, _, _, _, infos = env.step({a: actions[a] for a in env.agents})
         frames.append(env.render())
     return frames

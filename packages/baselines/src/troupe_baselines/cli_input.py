@@ -12,7 +12,6 @@ its traceback.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import importlib
 import json
 import sys
@@ -21,6 +20,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from troupe_baselines import ALGORITHMS
+from troupe_baselines.common.config import check_hyperparameters
 from troupe_baselines.common.logger import check_log_formats
 
 
@@ -124,10 +124,7 @@ def hyperparameters(config: str | None, settings: list[str] | None, config_class
         if not sep:
             raise UsageError(f"--set takes key=value, got {item!r}")
         values[key.strip()] = parse_value(value.strip())
-    known = {f.name for f in dataclasses.fields(config_class)}
-    unknown = sorted(set(values) - known, key=str)
-    if unknown:
-        raise UsageError(f"unknown hyperparameter(s) {unknown}; they are {sorted(known)}")
+    check_hyperparameters(config_class.__name__, config_class, values)  # a TypeError: one line on stderr
     return values
 
 

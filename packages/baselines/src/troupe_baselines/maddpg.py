@@ -24,16 +24,16 @@ import torch as th
 from torch import nn
 from torch.nn import functional as F
 
-from troupe_baselines.common.config import hyperparameter
-from troupe_baselines.common.distributions import gumbel_softmax, linear_epsilon
-from troupe_baselines.common.networks import AgentNetwork, CriticNetwork
+from troupe_baselines.common.config import OwnRewardsConfig, hyperparameter
+from troupe_baselines.common.distributions import gumbel_softmax, linear_epsilon, masked_logits
+from troupe_baselines.common.networks import AgentNetwork, CriticNetwork, with_agent_ids
 from troupe_baselines.common.off_policy import OffPolicyAlgorithm, OffPolicyConfig
-from troupe_baselines.common.on_policy import masked_logits
 from troupe_baselines.common.stochastic_policy import StochasticPolicyMixin
+from troupe_baselines.common.utils import clip_and_step, update_target
 
 
 @dataclasses.dataclass
-class MADDPGConfig(OffPolicyConfig):
+class MADDPGConfig(OffPolicyConfig, OwnRewardsConfig):
     """Hyperparameters (EPyMARL's names); buffer and batch sizes count episodes.
 
     The defaults are EPyMARL's first release (commit 4bcbb1c, published with
@@ -106,13 +106,11 @@ class MADDPG(StochasticPolicyMixin, OffPolicyAlgorithm):
         c = self.config
         return linear_epsilon(c.epsilon_start, c.epsilon_finish, c.epsilon_anneal_time, self.num_timesteps)
 
-    def critic_inputs(self, states: th.Tensor, joint: th.Tensor) -> th.Tensor:
+    def critic_features(self, states: th.Tensor, joint: th.Tensor) -> th.Tensor:
         """``states [B, T, S]`` and per-agent joint actions ``[B, T, N, N*A]`` -> ``[B, T, N, in_dim]``."""
         state = states.unsqueeze(-2).expand(*states.shape[:-1], self.n_agents, -1)
         x = th.cat([state, joint], dim=-1)
-        if self.config.share_parameters:
-            x = th.cat([x, self.agent_ids.expand(*x.shape[:-2], -1, -1)], dim=-1)
-        return x
+        return with_agent_ids(x, self.agent_ids) if self.config.share_parameters else x
 
     def _joint(self, onehot: th.Tensor) -> th.Tensor:
         """The same joint action ``[B, T, N, A]`` for every agent's critic: ``[B, T, N, N*A]``."""
@@ -122,7 +120,7 @@ class MADDPG(StochasticPolicyMixin, OffPolicyAlgorithm):
         """The target critics' values ``[B, T, N]`` of the target actors' greedy next actions."""
         next_logits = masked_logits(self.target_policy.forward_sequence(obs), avail)[:, 1:]
         next_actions = F.one_hot(next_logits.argmax(dim=-1), self.spaces.n_actions).float()
-        return self.target_critic(self.critic_inputs(states[:, 1:], self._joint(next_actions))).squeeze(-1)
+        return self.target_critic(self.critic_features(states[:, 1:], self._joint(next_actions))).squeeze(-1)
 
     def actor_loss(
         self, obs: th.Tensor, states: th.Tensor, avail: th.Tensor, onehot: th.Tensor, mask: th.Tensor
@@ -134,11 +132,11 @@ class MADDPG(StochasticPolicyMixin, OffPolicyAlgorithm):
         """
         c, N = self.config, self.n_agents
         raw = self.policy.forward_sequence(obs)
-        own = gumbel_softmax(masked_logits(raw, avail), c.gumbel_temperature, hard=True)
+        own = gumbel_softmax(masked_logits(raw, avail), c.gumbel_temperature, hard=True, generator=self.torch_rng)
         others = onehot if c.actor_others == "buffer" else own.detach()
         eye = th.eye(N, device=self.device).view(N, N, 1)  # row i: agent i's own action comes from its policy
         joint = (eye * own.unsqueeze(-3) + (1 - eye) * others.unsqueeze(-3)).flatten(-2)
-        q_pi = self.critic(self.critic_inputs(states, joint)).squeeze(-1)
+        q_pi = self.critic(self.critic_features(states, joint)).squeeze(-1)
         available = avail.float()
         reg = ((raw**2) * available).sum() / available.sum()
         return -(q_pi * mask).sum() / mask.sum() + c.actor_reg * reg
@@ -164,15 +162,15 @@ class MADDPG(StochasticPolicyMixin, OffPolicyAlgorithm):
                 batch, obs.shape[1] - 1, lambda rows: self._next_q(obs[rows], states[rows], avail[rows])
             )
             targets = rewards + c.gamma * (1 - terminated) * next_q
-        q = self.critic(self.critic_inputs(states[:, :-1], self._joint(onehot))).squeeze(-1)
+        q = self.critic(self.critic_features(states[:, :-1], self._joint(onehot))).squeeze(-1)
         critic_loss = (((q - targets) * mask) ** 2).sum() / mask.sum()
-        self._clip_and_step(self.critic_optimizer, critic_loss, c.grad_norm_clip)
+        clip_and_step(self.critic_optimizer, critic_loss, c.grad_norm_clip)
 
         actor_loss = self.actor_loss(obs[:, :-1], states[:, :-1], avail[:, :-1], onehot, mask)
-        self._clip_and_step(self.actor_optimizer, actor_loss, c.grad_norm_clip)
+        clip_and_step(self.actor_optimizer, actor_loss, c.grad_norm_clip)
 
         self.n_updates += 1
         pairs = [(self.policy, self.target_policy), (self.critic, self.target_critic)]
-        self._update_target(pairs, c.target_update_interval, self.n_updates)
+        update_target(pairs, c.target_update_interval, self.n_updates)
         self.logger.record("train/critic_loss", float(critic_loss.detach()))
         return float(actor_loss.detach())

@@ -1,14 +1,20 @@
-"""MAPPO (Yu et al. 2021; the paper's later version): Central-V's networks, the clipped objective."""
+"""MAPPO (Yu et al. 2021; the paper's later version): IPPO's clipped update with Central-V's critic ``V(s)``."""
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+import dataclasses
 
-from troupe_baselines.central_v import CentralV
+from troupe_baselines.ippo import IPPO, IPPOConfig
 
 
-class MAPPO(CentralV):
+@dataclasses.dataclass
+class MAPPOConfig(IPPOConfig):
+    """MAPPO's hyperparameters: EPyMARL's (lr 3e-4, 4 epochs per batch, ratio clip 0.2, entropy 0.001)."""
+
+
+class MAPPO(IPPO):
     """MAPPO with EPyMARL's defaults: lr 3e-4, 4 epochs per batch, ratio clip 0.2, entropy 0.001, critic ``V(s)``."""
 
     name = "mappo"
-    defaults: ClassVar[dict[str, Any]] = {"learning_rate": 3e-4, "epochs": 4, "eps_clip": 0.2, "entropy_coef": 0.001}
+    config_class = MAPPOConfig
+    critic_sees = "state"

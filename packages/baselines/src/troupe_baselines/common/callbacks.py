@@ -15,8 +15,9 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EventCallback
 
 from troupe_baselines.common.config import check_count
-from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter
+from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter, adapt
 from troupe_baselines.common.io import atomic_write, remove_stale_temporaries
+from troupe_baselines.common.save_util import restored_callback_state
 
 
 def _crossed(previous: int, now: int, every: int) -> bool:
@@ -63,8 +64,9 @@ class EvalCallback(EventCallback):
     def _init_callback(self) -> None:
         if not isinstance(self.eval_env, MultiAgentEnvAdapter):
             limit = self.model.spaces.episode_limit
-            self.eval_env = self.model._adapt(self.eval_env, limit, training=False, with_state=False)
-        saved = self.model._take_callback_state(self)
+            n_envs = self.model.config.n_envs
+            self.eval_env = adapt(self.eval_env, limit, n_envs, with_state=False, training=False)
+        saved = restored_callback_state(self.model, self)
         if saved is not None:  # a resumed run: go on from the checkpoint, forget evaluations made after it
             self.load_checkpoint_state(saved)
             if self.log_path is not None:

@@ -1,10 +1,17 @@
-"""Sampling helpers: categorical actions under masks, and the straight-through Gumbel-softmax estimator."""
+"""Sampling helpers: masked logits, categorical actions under masks, the straight-through Gumbel-softmax."""
 
 from __future__ import annotations
 
 import numpy as np
 import torch as th
 from torch.nn import functional as F
+
+MASKED_LOGIT = -1e10
+
+
+def masked_logits(logits: th.Tensor, avail: th.Tensor) -> th.Tensor:
+    """``logits`` with the unavailable actions' set to a large negative number (probability 0 after softmax)."""
+    return logits.masked_fill(~avail, MASKED_LOGIT)
 
 
 def categorical_actions(logits: np.ndarray, avail: np.ndarray, rng: np.random.Generator, sample: bool) -> np.ndarray:
@@ -32,15 +39,20 @@ def linear_epsilon(start: float, finish: float, anneal_time: int, timesteps: int
 
 
 def gumbel_softmax(
-    logits: th.Tensor, temperature: float = 1.0, hard: bool = True, noise: th.Tensor | None = None
+    logits: th.Tensor,
+    temperature: float = 1.0,
+    hard: bool = True,
+    noise: th.Tensor | None = None,
+    generator: th.Generator | None = None,
 ) -> th.Tensor:
-    """``softmax((logits + g) / temperature)`` with Gumbel noise ``g`` (drawn from torch's generator unless given).
+    """``softmax((logits + g) / temperature)`` with Gumbel noise ``g`` (drawn from ``generator`` unless given).
 
     With ``hard`` the forward value is the one-hot argmax and the gradient that of
     the soft sample (the straight-through estimator MADDPG uses for discrete actions).
     """
     if noise is None:
-        uniform = th.rand_like(logits).clamp_(1e-20, 1.0)
+        uniform = th.rand(logits.shape, generator=generator, dtype=logits.dtype, device=logits.device)
+        uniform.clamp_(1e-20, 1.0)
         noise = -th.log(-th.log(uniform))
     soft = F.softmax((logits + noise) / temperature, dim=-1)
     if not hard:

@@ -20,6 +20,8 @@ from gymnasium import spaces
 from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils.conversions import aec_to_parallel
 
+from troupe_baselines.common.save_util import ModelFileError
+
 
 def _obs_part(obs: Any) -> np.ndarray:
     if isinstance(obs, dict):
@@ -167,22 +169,59 @@ class MultiAgentEnvAdapter:
             state[e] = obs[e].reshape(-1)
 
     def rng_states(self) -> list | None:
-        """The envs' random generator states, where they expose one (troupe_envs do), for resuming."""
+        """The envs' ``np_random`` generator states (PettingZoo's convention; troupe_envs have one), for resuming."""
         states = []
         for env in self.envs:
-            rng = getattr(getattr(env, "unwrapped", env), "_rng", None)
+            rng = getattr(getattr(env, "unwrapped", env), "np_random", None)
             if not isinstance(rng, np.random.Generator):
                 return None
             states.append(rng.bit_generator.state)
         return states
 
     def set_rng_states(self, states: list) -> None:
+        """Put back :meth:`rng_states` (an env not reset yet gets a generator to hold the state)."""
         for env, state in zip(self.envs, states):
             target = getattr(env, "unwrapped", env)
-            if not isinstance(getattr(target, "_rng", None), np.random.Generator):
-                target._rng = np.random.default_rng()
-            target._rng.bit_generator.state = state
+            if not isinstance(target.np_random, np.random.Generator):
+                target.np_random = np.random.default_rng()
+            target.np_random.bit_generator.state = state
 
     def close(self) -> None:
         for env in self.envs:
             env.close()
+
+
+def adapt(
+    env: Any,
+    episode_limit: int | None,
+    n_envs: int,
+    with_state: bool,
+    training: bool,
+) -> MultiAgentEnvAdapter:
+    """What a model was given as an adapter: an adapter as it is, a list of factories, or one factory or env.
+
+    A factory (a callable that makes the env) gives ``n_envs`` copies; one env
+    is fine for evaluation, and for training when ``n_envs`` is 1.
+    """
+    if isinstance(env, MultiAgentEnvAdapter):
+        return env
+    if isinstance(env, (list, tuple)):
+        return MultiAgentEnvAdapter(env, episode_limit, with_state)
+    if callable(env) and not hasattr(env, "reset"):
+        return MultiAgentEnvAdapter([env for _ in range(n_envs)], episode_limit, with_state)
+    if training and n_envs != 1:
+        raise ValueError(
+            f"the model steps n_envs={n_envs} envs together: pass a factory "
+            "(a callable making the env) or a list of factories instead of one env, or set n_envs=1"
+        )
+    return MultiAgentEnvAdapter(env, episode_limit, with_state)
+
+
+def check_spaces(spaces: Any, adapter: MultiAgentEnvAdapter, where: Any) -> None:
+    """Raise ``ModelFileError`` unless ``adapter``'s agents and sizes are those of a model's ``spaces``."""
+    got = (tuple(adapter.agents), adapter.obs_dim, adapter.n_actions, adapter.state_dim)
+    if spaces.agent_actions and tuple(adapter.agent_actions) != spaces.agent_actions:
+        got = (*got, tuple(adapter.agent_actions))
+    want = (spaces.agents, spaces.obs_dim, spaces.n_actions, spaces.state_dim)
+    if got != want:
+        raise ModelFileError(where, f"was trained on agents/obs/actions/state {want}, the env has {got}")

@@ -1,4 +1,4 @@
-"""Agent networks (MLP or GRU, shared or one per agent) and value mixers (VDN, QMIX)."""
+"""Agent networks (MLP or GRU, shared or one per agent) and critics; the agent ids shared networks see."""
 
 from __future__ import annotations
 
@@ -6,6 +6,11 @@ import numpy as np
 import torch as th
 from torch import nn
 from torch.nn import functional as F
+
+
+def with_agent_ids(x: th.Tensor, agent_ids: th.Tensor) -> th.Tensor:
+    """``x [..., N, D]`` with each agent's one-hot id (a row of ``agent_ids [N, N]``) appended: ``[..., N, D + N]``."""
+    return th.cat([x, agent_ids.expand(*x.shape[:-2], -1, -1)], dim=-1)
 
 
 class AgentNetwork(nn.Module):
@@ -52,7 +57,7 @@ class AgentNetwork(nn.Module):
         if hidden is None:
             hidden = self.initial_state(batch)
         if self.add_agent_id:
-            obs = th.cat([obs, self.agent_ids.expand(batch, -1, -1)], dim=-1)
+            obs = with_agent_ids(obs, self.agent_ids)
         if self.share_parameters:
             q, h = self._one(0, obs.reshape(batch * self.n_agents, -1), hidden.reshape(batch * self.n_agents, -1))
             return q.view(batch, self.n_agents, -1), h.view(batch, self.n_agents, -1)
@@ -148,9 +153,8 @@ class AgentNetwork(nn.Module):
         The state defaults to zeros (whole episodes); an MLP ignores it.  The
         recurrent core runs over the time axis in one call (no Python loop).
         """
-        batch, steps = obs.shape[:2]
         if self.add_agent_id:
-            obs = th.cat([obs, self.agent_ids.expand(batch, steps, -1, -1)], dim=-1)
+            obs = with_agent_ids(obs, self.agent_ids)
         if self.share_parameters:
             return self._sequence(0, obs, hidden)
         return th.stack(
@@ -170,57 +174,6 @@ class AgentNetwork(nn.Module):
         h0 = None if hidden is None else hidden.reshape(1, batch * agents, -1).contiguous()
         out, _ = self.core[k](x, h0)
         return self.fc2[k](out).view(steps, batch, agents, -1).transpose(0, 1)
-
-
-class VDNMixer(nn.Module):
-    """``Q_tot = sum_i Q_i`` (Sunehag et al.)."""
-
-    def forward(self, agent_qs: th.Tensor, states: th.Tensor) -> th.Tensor:
-        return agent_qs.sum(dim=-1, keepdim=True)
-
-
-class QMixer(nn.Module):
-    """Monotonic mixing (Rashid et al.): hypernetworks of the state give non-negative mixing weights.
-
-    ``Q_tot = w2(s) . elu(w1(s) Q + b1(s)) + V(s)`` with ``w1, w2 = |hypernet(s)|``, so
-    ``dQ_tot / dQ_i >= 0``.  ``hypernet_layers=2`` puts a ReLU layer of
-    ``hypernet_embed`` units inside each weight hypernetwork.
-    """
-
-    def __init__(
-        self,
-        n_agents: int,
-        state_dim: int,
-        mixing_embed_dim: int = 32,
-        hypernet_layers: int = 2,
-        hypernet_embed: int = 64,
-    ) -> None:
-        super().__init__()
-        self.n_agents, self.embed = n_agents, mixing_embed_dim
-
-        def hyper(out: int) -> nn.Module:
-            if hypernet_layers == 1:
-                return nn.Linear(state_dim, out)
-            if hypernet_layers == 2:
-                return nn.Sequential(nn.Linear(state_dim, hypernet_embed), nn.ReLU(), nn.Linear(hypernet_embed, out))
-            raise ValueError(f"hypernet_layers must be 1 or 2, got {hypernet_layers}")
-
-        self.hyper_w1 = hyper(mixing_embed_dim * n_agents)
-        self.hyper_w2 = hyper(mixing_embed_dim)
-        self.hyper_b1 = nn.Linear(state_dim, mixing_embed_dim)
-        self.value = nn.Sequential(nn.Linear(state_dim, mixing_embed_dim), nn.ReLU(), nn.Linear(mixing_embed_dim, 1))
-
-    def forward(self, agent_qs: th.Tensor, states: th.Tensor) -> th.Tensor:
-        """``agent_qs [..., n_agents]``, ``states [..., state_dim]`` -> ``[..., 1]``."""
-        lead = agent_qs.shape[:-1]
-        qs = agent_qs.reshape(-1, 1, self.n_agents)
-        s = states.reshape(-1, states.shape[-1])
-        w1 = th.abs(self.hyper_w1(s)).view(-1, self.n_agents, self.embed)
-        b1 = self.hyper_b1(s).view(-1, 1, self.embed)
-        hidden = F.elu(th.bmm(qs, w1) + b1)
-        w2 = th.abs(self.hyper_w2(s)).view(-1, self.embed, 1)
-        q_tot = th.bmm(hidden, w2) + self.value(s).view(-1, 1, 1)
-        return q_tot.view(*lead, 1)
 
 
 class CriticNetwork(nn.Module):

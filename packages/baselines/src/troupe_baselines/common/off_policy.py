@@ -20,10 +20,12 @@ from typing import ClassVar
 import numpy as np
 import torch as th
 
-from troupe_baselines.common.base_class import Episodes, MultiAgentAlgorithm, buffer_bytes
+from troupe_baselines.common.base_class import MultiAgentAlgorithm
 from troupe_baselines.common.buffers import EpisodeBatch, EpisodeReplayBuffer
 from troupe_baselines.common.config import AlgorithmConfig, hyperparameter
+from troupe_baselines.common.records import Episodes
 from troupe_baselines.common.target_cache import TargetCache
+from troupe_baselines.common.utils import npz_bytes
 
 BUFFER_ARRAYS = ("obs", "state", "avail", "actions", "reward", "terminated", "filled", "episode_ids")
 
@@ -114,7 +116,7 @@ class OffPolicyAlgorithm(MultiAgentAlgorithm):
         state = {"pos": b.pos, "size": b.size, "ranges": b._ranges, "n_added": b.n_added}
         cache = self.target_cache
         return {
-            "buffer.npz": buffer_bytes({n: getattr(b, n) for n in BUFFER_ARRAYS}),
+            "buffer.npz": npz_bytes({n: getattr(b, n) for n in BUFFER_ARRAYS}),
             "buffer.json": json.dumps(state).encode(),
             "target_cache.npz": b"" if cache is None else cache.state_bytes(self._target_version),
         }

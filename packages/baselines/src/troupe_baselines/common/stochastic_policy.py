@@ -4,7 +4,8 @@ Exploration samples the masked policy (Gumbel-max with the model's generator,
 the forward pass of MADDPG's hard Gumbel-softmax; MADDPG can mix in
 epsilon-greedy random actions); evaluations sample it too,
 as EPyMARL's controllers do, unless ``evaluation_greedy`` asks for its most
-likely action; ``predict(deterministic=True)`` always takes that action.
+likely action; ``predict(deterministic=True)`` always takes that action,
+``predict(evaluation=True)`` acts as evaluations do.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from troupe_baselines.common.networks import AgentNetwork
 
 
 class StochasticPolicyMixin:
-    """``_policy_step`` and ``evaluation_deterministic`` for a ``policy`` network and ``config.evaluation_greedy``."""
+    """``_policy_step`` for a ``policy`` network and ``config.evaluation_greedy``."""
 
     policy: AgentNetwork
     config: Any
@@ -36,7 +37,3 @@ class StochasticPolicyMixin:
         if mode == "explore":
             actions = with_random_actions(actions, avail, self.exploration_epsilon, self.rng)
         return actions, hidden
-
-    @property
-    def evaluation_deterministic(self) -> bool:
-        return self.config.evaluation_greedy

@@ -4,14 +4,15 @@ As in EPyMARL's ``q_learner``: episodes are collected with epsilon-greedy
 agents (masked actions are never chosen), and each update trains the agent
 network (and the mixer) on a batch of whole episodes against a target network
 updated every ``target_update_interval`` updates (or softly, for values <= 1).
-A subclass only chooses its mixer.
+A subclass only chooses its mixer (``make_mixer``: QMIX's in ``qmix.py``,
+VDN's in ``vdn.py``, none for IQL); the loss is :meth:`ValueBasedAlgorithm.train`.
 """
 
 from __future__ import annotations
 
 import copy
 import dataclasses
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 import torch as th
@@ -21,6 +22,7 @@ from troupe_baselines.common.config import hyperparameter
 from troupe_baselines.common.distributions import linear_epsilon, with_random_actions
 from troupe_baselines.common.networks import AgentNetwork
 from troupe_baselines.common.off_policy import OffPolicyAlgorithm, OffPolicyConfig
+from troupe_baselines.common.utils import clip_and_step, update_target
 
 
 @dataclasses.dataclass
@@ -32,17 +34,12 @@ class ValueBasedConfig(OffPolicyConfig):
     epsilon_anneal_time: int = hyperparameter(50_000, ge=0)  # steps (0: epsilon_finish from the start)
     evaluation_epsilon: float = hyperparameter(0.05, ge=0, le=1)  # exploration in evaluations (see the README)
     double_q: bool = True
-    mixing_embed_dim: int = hyperparameter(32, ge=1)
-    hypernet_layers: Literal[1, 2] = 2
-    hypernet_embed: int = hyperparameter(64, ge=1)
 
 
 class ValueBasedAlgorithm(OffPolicyAlgorithm):
     """Q-learning on whole episodes; ``make_mixer`` says how agent utilities combine (none for IQL)."""
 
-    name = "value_based"
-    config_class = ValueBasedConfig
-    requires_common_reward = True  # mixers learn the team reward; IQL lifts this
+    config_class: type[ValueBasedConfig]
 
     def _build(self) -> None:
         c, s = self.config, self.spaces
@@ -129,11 +126,11 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
         targets = reward + c.gamma * (1 - terminated.unsqueeze(-1)) * target_max
         td = (chosen - targets.detach()) * mask.unsqueeze(-1)
         loss = (td**2).sum() / (mask.sum() * td.shape[-1])
-        grad_norm = self._clip_and_step(self.optimizer, loss, c.grad_norm_clip)
+        grad_norm = clip_and_step(self.optimizer, loss, c.grad_norm_clip)
         self.n_updates += 1
         pairs = [(self.policy, self.target_policy)]
         if self.mixer is not None:
             pairs.append((self.mixer, self.target_mixer))
-        self._update_target(pairs, c.target_update_interval, self.n_updates)
+        update_target(pairs, c.target_update_interval, self.n_updates)
         self.logger.record("train/grad_norm", grad_norm)
         return float(loss.detach())

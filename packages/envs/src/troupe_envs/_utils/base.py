@@ -34,7 +34,7 @@ class TroupeParallelEnv(ParallelEnv):
         self.render_mode = render_mode
         self.task_id = task_id
         self.agents: list[str] = []
-        self._rng: np.random.Generator | None = None
+        self.np_random: np.random.Generator | None = None
         self.np_random_seed: int | None = None
         self._started = False
         self._viewer: Viewer | None = None
@@ -74,10 +74,10 @@ class TroupeParallelEnv(ParallelEnv):
 
     def _seed(self, seed: int | None) -> np.random.Generator:
         """Reseed on ``reset(seed=...)`` (or on the first reset); keep the stream otherwise."""
-        if seed is not None or self._rng is None:
-            self._rng, self.np_random_seed = seeding.np_random(seed)
+        if seed is not None or self.np_random is None:
+            self.np_random, self.np_random_seed = seeding.np_random(seed)
         self._started = True
-        return self._rng
+        return self.np_random
 
     def _checked_actions(self, actions: dict[str, Any]) -> list[Any]:
         """The live agents' actions in ``self.agents`` order, after checking that the episode runs.

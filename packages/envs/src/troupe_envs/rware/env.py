@@ -76,7 +76,7 @@ class RWAREEnv(TroupeParallelEnv):
             moves, messages = [int(a[0]) for a in chosen], [a[1:].tolist() for a in chosen]
         else:
             moves, messages = chosen, None
-        rewards = game.step(moves, self._rng, messages)
+        rewards = game.step(moves, self.np_random, messages)
         agents = self.possible_agents
         truncated = game.current_step >= self.max_cycles or (
             config.max_inactivity_steps is not None and game.inactive_steps >= config.max_inactivity_steps
