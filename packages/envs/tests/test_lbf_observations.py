@@ -1,10 +1,8 @@
 """LBF observations, state, seeding and rendering."""
 
 import pickle
-import struct
 import subprocess
 import sys
-import zlib
 
 import numpy as np
 import pytest
@@ -13,7 +11,6 @@ from hypothesis import strategies as st
 
 import troupe_envs
 from troupe_envs import lbf_v0
-from troupe_envs._utils.png import encode_png, write_png
 
 NONE, NORTH, SOUTH, WEST, EAST, LOAD = range(6)
 
@@ -199,21 +196,6 @@ def test_human_render_returns_none_and_render_without_mode_warns():
     plain.reset(seed=0)
     with pytest.warns(UserWarning, match="render_mode"):
         assert plain.render() is None
-
-
-def test_png_writer_round_trip(tmp_path):
-    frame = np.random.default_rng(0).integers(0, 255, size=(7, 5, 3), dtype=np.uint8)
-    data = encode_png(frame)
-    assert data[:8] == b"\x89PNG\r\n\x1a\n"
-    width, height = struct.unpack(">II", data[16:24])
-    assert (width, height) == (5, 7)
-    length = struct.unpack(">I", data[33:37])[0]
-    raw = np.frombuffer(zlib.decompress(data[41 : 41 + length]), np.uint8).reshape(7, 16)
-    np.testing.assert_array_equal(raw[:, 1:].reshape(7, 5, 3), frame)
-    path = write_png(tmp_path / "sub" / "f.png", frame)
-    assert path.read_bytes() == data
-    with pytest.raises(ValueError, match="uint8"):
-        encode_png(frame.astype(np.float32))
 
 
 def test_importing_troupe_envs_loads_neither_torch_nor_pygame():

@@ -24,6 +24,11 @@ TASK_OF = {
 }
 
 
+def all_observations(env):
+    """Every scenario agent's current observation, fixed-policy agents included, in scenario order."""
+    return list(env._obs)
+
+
 # ------------------------------------------------------------ PettingZoo
 @pytest.mark.parametrize("task_id", MPE_TASKS)
 @pytest.mark.parametrize("continuous", [False, True])
@@ -81,7 +86,7 @@ def test_observations_and_rewards_equal_mpe2_at_recorded_states(scenario):
             GOLDEN[f"{scenario}/comm"][k],
             goal=None if goal < 0 else goal,
         )
-        np.testing.assert_array_equal(np.concatenate(env.all_observations()), GOLDEN[f"{scenario}/obs"][k])
+        np.testing.assert_array_equal(np.concatenate(all_observations(env)), GOLDEN[f"{scenario}/obs"][k])
         terms = GOLDEN[f"{scenario}/reward_terms"][k]
         if scenario == "spread":
             # the original: the shared cover term plus collisions counted with the agent itself
@@ -225,7 +230,7 @@ def test_opponent_observation_is_the_one_before_the_step():
     calls = []
     env = troupe_envs.make("mpe/adversary-v0", opponent_policy={"adversary_0": lambda o: calls.append(o) or 0})
     env.reset(seed=3)
-    first = env.all_observations()[0].copy()
+    first = all_observations(env)[0].copy()
     env.step({"agent_0": 2, "agent_1": 2})
     np.testing.assert_array_equal(calls[0], first)
     assert env.possible_agents == ["agent_0", "agent_1"]

@@ -128,8 +128,14 @@ def step(env, *actions):
     return env.step(dict(zip(env.possible_agents, actions)))
 
 
+def xy(env, i):
+    """Robot ``i``'s cell as ``(x, y)``."""
+    y, x = divmod(env.game.cell[i], env.game.cols)
+    return x, y
+
+
 def places(env):
-    return [env.game.xy(i) for i in range(env.game.n)]
+    return [xy(env, i) for i in range(env.game.n)]
 
 
 def test_forward_turns_and_clamping():
@@ -247,7 +253,7 @@ def test_two_stage_pays_half_on_delivery_and_half_on_return():
     assert rewards == {"agent_0": 0.5}
     for action in (RIGHT, RIGHT, FORWARD, FORWARD, LEFT, FORWARD):  # turn around, go to the free shelf cell (0, 0)
         step(env, action)
-    assert env.game.xy(0) == (0, 0)
+    assert xy(env, 0) == (0, 0)
     _, rewards, *_ = step(env, TOGGLE)
     assert rewards == {"agent_0": 0.5} and env.game.carrying == [-1]
 

@@ -176,10 +176,10 @@ def test_colossus_line_splash(tmp_path):
     env = env_with(data, tmp_path)
     env.reset(seed=0)
     b = env.battle
-    b._fire(np.array([0]))  # no target yet: nothing happens
+    b._fire(np.array([0]), env.np_random)  # no target yet: nothing happens
     assert b.shield[1:].tolist() == [50.0, 50.0, 50.0]
     b.target[0] = 1
-    b._fire(np.array([0]))
+    b._fire(np.array([0]), env.np_random)
     # 2 x (10 + 5 vs light): the target and its neighbour on the line lose 30 shields, the far one none
     assert b.shield[1:].tolist() == [20.0, 20.0, 50.0]
 

@@ -1,11 +1,9 @@
-"""MPE predator prey, version 0: ``parallel_env(...)`` and ``env(...)`` (AEC)."""
+"""MPE predator prey, version 0: ``parallel_env(...)``, ``env(...)`` (AEC) and ``parameter_names()``."""
 
-from functools import partial
+from troupe_envs.mpe import FAMILIES
 
-from troupe_envs import mpe
+_family = FAMILIES["predator_prey"]
+parallel_env, raw_env, env = _family.parallel_env, _family.raw_env, _family.env
+parameter_names = _family.parameter_names
 
-parallel_env = partial(mpe.parallel_env, "predator_prey")
-raw_env = partial(mpe.raw_env, "predator_prey")
-env = raw_env
-
-__all__ = ["env", "parallel_env", "raw_env"]
+__all__ = ["env", "parallel_env", "parameter_names", "raw_env"]

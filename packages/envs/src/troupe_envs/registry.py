@@ -16,7 +16,8 @@ from types import MappingProxyType
 from typing import Any
 
 from pettingzoo import AECEnv, ParallelEnv
-from pettingzoo.utils.conversions import parallel_to_aec
+
+from troupe_envs._utils.family import Family, to_aec
 
 
 class UnknownTaskError(KeyError):
@@ -28,7 +29,7 @@ class UnknownTaskError(KeyError):
 
 @dataclass(frozen=True)
 class TaskSpec:
-    """A registered task: an entry point and the parameters that define it."""
+    """A registered task: an entry point (a family's, or any callable) and the parameters that define it."""
 
     id: str
     entry_point: Callable[..., ParallelEnv]
@@ -46,14 +47,15 @@ class TaskSpec:
         return "paper" in self.tags
 
     def make(self, render_mode: str | None = None, **overrides: Any) -> ParallelEnv:
-        # the originals' names for the time limit override the task's own
-        overrides = {ALIASES.get(k, k): v for k, v in overrides.items()}
+        """The task's env; ``overrides`` replace its parameters, under any of the family's names for them."""
+        if isinstance(self.entry_point, Family):
+            overrides = self.entry_point.canonical(overrides)
         params = {**self.kwargs, **overrides}
         return self.entry_point(render_mode=render_mode, task_id=self.id, **params)
 
 
 _REGISTRY: dict[str, TaskSpec] = {}
-ALIASES = {"max_episode_steps": "max_cycles", "max_steps": "max_cycles"}
+_VARIANTS: dict[str, str] = {}  # family -> how its generated ("variant") ids are made
 _ID = re.compile(r"^[a-z0-9_]+/[\w.-]+-v\d+$")
 
 
@@ -80,16 +82,42 @@ def register(
     return spec
 
 
+def describe_variants(family: str, pattern: str) -> None:
+    """Say how ``family``'s generated tasks (tag ``"variant"``) are named.
+
+    An unknown id of that family then lists the family's other tasks and
+    ``pattern`` instead of every variant.
+    """
+    _VARIANTS[family] = pattern
+
+
 def spec(task_id: str) -> TaskSpec:
-    """The :class:`TaskSpec` of ``task_id``; unknown ids list what exists."""
+    """The :class:`TaskSpec` of ``task_id``; an unknown id raises :class:`UnknownTaskError` saying what is near."""
     try:
         return _REGISTRY[task_id]
     except KeyError:
-        close = difflib.get_close_matches(task_id, list(_REGISTRY), n=3)
-        hint = f" Did you mean {', '.join(map(repr, close))}?" if close else ""
-        raise UnknownTaskError(
-            f"unknown task {task_id!r}.{hint} Registered tasks: {', '.join(sorted(_REGISTRY))}"
-        ) from None
+        raise UnknownTaskError(_unknown(task_id)) from None
+
+
+def _unknown(task_id: str) -> str:
+    """The message for an unknown id: the close matches, and the tasks of the family it names (or the families)."""
+    close = difflib.get_close_matches(task_id, list(_REGISTRY), n=3)
+    hint = f" Did you mean {', '.join(map(repr, close))}?" if close else ""
+    head = f"unknown task {task_id!r}.{hint}"
+    family = task_id.split("/", 1)[0] if "/" in task_id else None
+    families = sorted({t.family for t in _REGISTRY.values()})
+    if family not in families:
+        where = f"There is no family {family!r}:" if family else "Ids look like 'family/name-v0';"
+        return f"{head} {where} the families are {', '.join(families)} (troupe_envs.tasks(family) lists one's tasks)."
+    ids = tasks(family)
+    pattern = _VARIANTS.get(family)
+    if pattern is None:
+        return f"{head} The {family} tasks: {', '.join(ids)}."
+    named = [t for t in ids if "variant" not in _REGISTRY[t].tags]
+    return (
+        f"{head} The {family} tasks: {', '.join(named)}, and {len(ids) - len(named)} variants named {pattern}; "
+        f"troupe_envs.tasks({family!r}) lists all {len(ids)}."
+    )
 
 
 def make(task_id: str, render_mode: str | None = None, **overrides: Any) -> ParallelEnv:
@@ -102,8 +130,8 @@ def make(task_id: str, render_mode: str | None = None, **overrides: Any) -> Para
 
 
 def make_aec(task_id: str, render_mode: str | None = None, **overrides: Any) -> AECEnv:
-    """Like :func:`make`, as an AEC env (PettingZoo's parallel-to-AEC conversion)."""
-    return parallel_to_aec(make(task_id, render_mode=render_mode, **overrides))
+    """Like :func:`make`, as an AEC env (PettingZoo's parallel-to-AEC conversion, as every family's ``env()``)."""
+    return to_aec(make(task_id, render_mode=render_mode, **overrides))
 
 
 def tasks(family: str | None = None, *, tag: str | None = None, paper_only: bool = False) -> list[str]:

@@ -94,7 +94,6 @@ class MultiAgentEnvAdapter:
         self.n_envs = len(envs)
         self.with_state = with_state
         self.running = np.zeros(self.n_envs, bool)
-        self._last_infos: list[dict] = [{} for _ in envs]
 
     # ------------------------------------------------------------------ api
     def reset(self, seeds: Sequence[int | None] | None = None, envs: Sequence[int] | None = None):

@@ -21,6 +21,9 @@ class TroupeParallelEnv(ParallelEnv):
     :class:`ActionChecker` of their action spaces), call :meth:`_seed` at the
     start of ``reset`` and begin ``step`` with :meth:`_checked_actions`, and
     draw with :meth:`_render_frame` (and :meth:`_render_text` for ``"ansi"``).
+    Every random draw of ``reset`` and ``step`` comes from :attr:`np_random`,
+    handed to the game as an argument, so that saving its state and restoring
+    it (in this env or a fresh one of the same task) replays what follows.
     """
 
     metadata: dict[str, Any]
@@ -34,10 +37,28 @@ class TroupeParallelEnv(ParallelEnv):
         self.render_mode = render_mode
         self.task_id = task_id
         self.agents: list[str] = []
-        self.np_random: np.random.Generator | None = None
+        self._np_random: np.random.Generator | None = None
+        #: the seed of :attr:`np_random`; None when it was assigned
         self.np_random_seed: int | None = None
         self._started = False
         self._viewer: Viewer | None = None
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The env's generator (Gymnasium's convention), made from fresh entropy on first use.
+
+        ``reset(seed=s)`` replaces it; ``reset()`` continues it.  To resume a
+        saved stream, set ``np_random.bit_generator.state`` or assign a
+        generator, also before the first reset.
+        """
+        if self._np_random is None:
+            self._np_random, self.np_random_seed = seeding.np_random()
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, value: np.random.Generator) -> None:
+        self._np_random = value
+        self.np_random_seed = None
 
     def observation_space(self, agent: str) -> spaces.Space:
         return self.observation_spaces[self._check_agent(agent)]
@@ -73,9 +94,9 @@ class TroupeParallelEnv(ParallelEnv):
         raise NotImplementedError
 
     def _seed(self, seed: int | None) -> np.random.Generator:
-        """Reseed on ``reset(seed=...)`` (or on the first reset); keep the stream otherwise."""
-        if seed is not None or self.np_random is None:
-            self.np_random, self.np_random_seed = seeding.np_random(seed)
+        """Reseed on ``reset(seed=...)``; keep the stream otherwise (a fresh one on a first reset without a seed)."""
+        if seed is not None:
+            self._np_random, self.np_random_seed = seeding.np_random(seed)
         self._started = True
         return self.np_random
 

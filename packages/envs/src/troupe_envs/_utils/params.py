@@ -29,7 +29,7 @@ import math
 import reprlib
 import types
 import typing
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any, ClassVar, Literal, TypeVar, Union
 
 import numpy as np
@@ -88,31 +88,20 @@ class Params:
 
     @classmethod
     def parameter_names(cls) -> tuple[str, ...]:
+        """The names of the parameters, in declaration order."""
         return tuple(f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
 
 
-def build_config(config_cls: type[C], params: dict[str, Any], aliases: dict[str, str] | None = None) -> C:
-    """``config_cls(**params)`` after checking that every name is a parameter.
-
-    ``aliases`` maps alternative names (such as the original package's) to
-    ours; giving both spellings of one parameter is an error.
-    """
-    where = config_cls.label
+def build_config(config_cls: type[C], params: Mapping[str, Any]) -> C:
+    """``config_cls(**params)``, after checking that every name is a parameter (a ``TypeError`` names others)."""
     names = config_cls.parameter_names()
-    params = dict(params)
-    for alias, name in (aliases or {}).items():
-        if alias in params:
-            value = params.pop(alias)
-            if name in params and params[name] != value:
-                raise TypeError(f"{where}: {alias!r} is another name for {name!r}; give only one of them")
-            params[name] = value
     unknown = [k for k in params if k not in names]
     if unknown:
         hints = []
         for k in unknown:
             close = difflib.get_close_matches(k, names, n=1)
             hints.append(f"{k!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
-        raise TypeError(f"{where}: unknown parameter {', '.join(hints)}; parameters are: {', '.join(names)}")
+        raise TypeError(f"{config_cls.label}: unknown parameter {', '.join(hints)}; parameters are: {', '.join(names)}")
     return config_cls(**params)
 
 

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import os
 import struct
-import tempfile
 import zlib
 from pathlib import Path
 
 import numpy as np
+
+from troupe_envs._utils.files import atomic_write
 
 
 def _chunk(kind: bytes, data: bytes) -> bytes:
@@ -31,16 +32,5 @@ def encode_png(frame: np.ndarray) -> bytes:
 
 
 def write_png(path: str | os.PathLike[str], frame: np.ndarray) -> Path:
-    """Write ``frame`` to ``path`` atomically (temporary file, then rename)."""
-    path = Path(path)
-    data = encode_png(frame)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    """Write ``frame`` to ``path`` as a PNG, atomically (:func:`~troupe_envs._utils.files.atomic_write`)."""
+    return atomic_write(path, encode_png(frame))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from troupe_envs.lbf import parallel_env
+from troupe_envs.lbf import FAMILY
 from troupe_envs.registry import register
 
 P, L = ("paper",), ("paper-later",)
@@ -27,7 +27,7 @@ def register_lbf_tasks() -> None:
         view = "sight 2" if partial else "full view"
         register(
             task_id,
-            parallel_env,
+            FAMILY,
             dict(
                 field_size=size,
                 players=players,

@@ -1,12 +1,17 @@
-"""Multi-Agent Particle Environments (Lowe et al.; Papoudakis et al., appendix A.1)."""
+"""Multi-Agent Particle Environments (Lowe et al.; Papoudakis et al., appendix A.1).
+
+Each scenario is a family of its own (``FAMILIES["spread"]``, exported by
+``troupe_envs.mpe_spread_v0``); ``parallel_env(scenario, ...)`` picks one by name.
+"""
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
-from pettingzoo.utils.conversions import parallel_to_aec
+from pettingzoo import AECEnv
 
-from troupe_envs._utils.params import build_config
+from troupe_envs._utils.family import Family
 from troupe_envs.mpe.adversary import Adversary
 from troupe_envs.mpe.env import MPEEnv
 from troupe_envs.mpe.predator_prey import PredatorPrey
@@ -22,22 +27,48 @@ SCENARIOS: dict[str, type[Scenario]] = {
 }
 
 
-def scenario_config(scenario: str, params: dict[str, Any]) -> MPEConfig:
-    """The checked parameters (the env's and the scenario's) of ``scenario``."""
-    if scenario not in SCENARIOS:
+def _play(
+    scenario: type[Scenario], config: MPEConfig, render_mode: str | None = None, task_id: str | None = None
+) -> MPEEnv:
+    """An env playing ``scenario`` with the checked ``config`` (how a scenario's family builds its env)."""
+    return MPEEnv(scenario(config), render_mode=render_mode, task_id=task_id)
+
+
+FAMILIES: dict[str, Family[MPEConfig, MPEEnv]] = {
+    name: Family(scenario.config_class, partial(_play, scenario)) for name, scenario in SCENARIOS.items()
+}
+
+
+def family(scenario: str) -> Family[MPEConfig, MPEEnv]:
+    """The family of ``scenario`` (``ValueError`` naming the scenarios if there is none)."""
+    if scenario not in FAMILIES:
         raise ValueError(f"unknown MPE scenario {scenario!r}; scenarios are {sorted(SCENARIOS)}")
-    return build_config(SCENARIOS[scenario].config_class, params)
+    return FAMILIES[scenario]
 
 
 def parallel_env(scenario: str, render_mode: str | None = None, task_id: str | None = None, **params: Any) -> MPEEnv:
     """An MPE ``ParallelEnv`` of ``scenario``; ``params`` are the fields of its config (:class:`MPEConfig` and more)."""
-    config = scenario_config(scenario, params)
-    return MPEEnv(SCENARIOS[scenario](config), render_mode=render_mode, task_id=task_id)
+    return family(scenario).parallel_env(render_mode=render_mode, task_id=task_id, **params)
 
 
-def raw_env(scenario: str, render_mode: str | None = None, **params: Any):
+def raw_env(scenario: str, render_mode: str | None = None, **params: Any) -> AECEnv:
     """The AEC version of :func:`parallel_env` (PettingZoo's conversion)."""
-    return parallel_to_aec(parallel_env(scenario, render_mode=render_mode, **params))
+    return family(scenario).raw_env(render_mode=render_mode, **params)
 
 
-__all__ = ["SCENARIOS", "MPEConfig", "MPEEnv", "Scenario", "parallel_env", "raw_env", "scenario_config"]
+def scenario_config(scenario: str, params: dict[str, Any]) -> MPEConfig:
+    """The checked parameters (the env's and the scenario's) of ``scenario``."""
+    return family(scenario).config(params)
+
+
+__all__ = [
+    "FAMILIES",
+    "SCENARIOS",
+    "MPEConfig",
+    "MPEEnv",
+    "Scenario",
+    "family",
+    "parallel_env",
+    "raw_env",
+    "scenario_config",
+]

@@ -191,10 +191,6 @@ class MPEEnv(TroupeParallelEnv):
         self._index = self.scenario.observation_indices(self._layout)
         self._observe()
 
-    def all_observations(self) -> list[np.ndarray]:
-        """Every scenario agent's current observation, fixed-policy agents included, in scenario order."""
-        return list(self._obs)
-
     # ---------------------------------------------------------------- helpers
     def _observe(self) -> None:
         """Recompute the pairwise geometry and every agent's observation."""

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import dataclasses
 from functools import partial
-from typing import Any
 
-from troupe_envs.mpe import SCENARIOS, MPEEnv, parallel_env, scenario_config
+from troupe_envs._utils.family import Family
+from troupe_envs.mpe import FAMILIES, SCENARIOS, MPEConfig, MPEEnv
 from troupe_envs.registry import register
 
 MPE_TASKS = (
@@ -28,13 +28,12 @@ PRETRAINED_TASKS = (
 )
 
 
-def pretrained_env(
-    scenario: str, opponent: str, render_mode: str | None = None, task_id: str | None = None, **params: Any
+def _against_pretrained(
+    scenario: str, opponent: str, config: MPEConfig, render_mode: str | None = None, task_id: str | None = None
 ) -> MPEEnv:
     """``scenario`` with ``opponent`` played by its shipped pretrained policy (unless ``opponent_policy`` names it)."""
     from troupe_envs.mpe.pretrained import load
 
-    config = scenario_config(scenario, params)
     policies = dict(config.opponent_policy or {})
     pretrained = None if opponent in policies else load(scenario)
     if pretrained is not None:
@@ -56,7 +55,7 @@ def register_mpe_tasks() -> None:
         paper = scenario in ("speaker_listener", "spread")
         register(
             task_id,
-            partial(parallel_env, scenario),
+            FAMILIES[scenario],
             dict(max_cycles=25, continuous_actions=False),
             tags=("paper", "paper-later") if paper else ("variant",),
             description=description,
@@ -64,7 +63,7 @@ def register_mpe_tasks() -> None:
     for task_id, scenario, opponent, description in PRETRAINED_TASKS:
         register(
             task_id,
-            partial(pretrained_env, scenario, opponent),
+            Family(SCENARIOS[scenario].config_class, partial(_against_pretrained, scenario, opponent)),
             dict(max_cycles=25, continuous_actions=False),
             tags=("paper", "paper-later"),
             description=description,

@@ -61,7 +61,6 @@ class World:
         np.fill_diagonal(self._min_dist, -1.0)  # an entity never touches itself
         # contact forces act on the movable colliders only
         self._pushed = np.isin(c, movable_ids)[:, None].astype(np.float64)
-        self._agent_movers = movable_ids[movable_ids < n_agents]
         self.pos = np.zeros((self.n_entities, 2))
         self.vel = np.zeros((self.n_entities, 2))
         self.comm = np.zeros((n_agents, dim_c))

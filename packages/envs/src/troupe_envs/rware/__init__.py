@@ -2,30 +2,24 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-from pettingzoo.utils.conversions import parallel_to_aec
-
-from troupe_envs._utils.params import build_config
+from troupe_envs._utils.family import Family
 from troupe_envs.rware.config import RWAREConfig
 from troupe_envs.rware.env import RWAREEnv
 from troupe_envs.rware.game import ACTION_NAMES, WarehouseGame
 from troupe_envs.rware.layout import Layout
 
-ALIASES = {"max_steps": "max_cycles"}
+FAMILY: Family[RWAREConfig, RWAREEnv] = Family(RWAREConfig, RWAREEnv)
+parallel_env, raw_env, env, parameter_names = FAMILY.parallel_env, FAMILY.raw_env, FAMILY.env, FAMILY.parameter_names
 
-
-def parallel_env(render_mode: str | None = None, task_id: str | None = None, **params: Any) -> RWAREEnv:
-    """A warehouse ``ParallelEnv``; ``params`` are the fields of :class:`RWAREConfig`."""
-    config = build_config(RWAREConfig, params, ALIASES)
-    return RWAREEnv(config, render_mode=render_mode, task_id=task_id)
-
-
-def raw_env(render_mode: str | None = None, **params: Any):
-    """The AEC version of :func:`parallel_env` (PettingZoo's conversion)."""
-    return parallel_to_aec(parallel_env(render_mode=render_mode, **params))
-
-
-env = raw_env
-
-__all__ = ["ACTION_NAMES", "Layout", "RWAREConfig", "RWAREEnv", "WarehouseGame", "env", "parallel_env", "raw_env"]
+__all__ = [
+    "ACTION_NAMES",
+    "FAMILY",
+    "Layout",
+    "RWAREConfig",
+    "RWAREEnv",
+    "WarehouseGame",
+    "env",
+    "parallel_env",
+    "parameter_names",
+    "raw_env",
+]

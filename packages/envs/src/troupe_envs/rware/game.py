@@ -255,10 +255,6 @@ class WarehouseGame:
         return delivered
 
     # ---------------------------------------------------------------- helpers
-    def xy(self, i: int) -> tuple[int, int]:
-        y, x = divmod(self.cell[i], self.cols)
-        return x, y
-
     def set_state(
         self,
         agents: list[tuple[int, int, int]],

@@ -2,33 +2,20 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-from pettingzoo.utils.conversions import parallel_to_aec
-
-from troupe_envs._utils.params import build_config
-from troupe_envs.smaclite.env import ACTION_NAMES, SMACliteConfig, SMACliteEnv
+from troupe_envs._utils.family import Family
+from troupe_envs.smaclite.config import SMACliteConfig
+from troupe_envs.smaclite.env import ACTION_NAMES, SMACliteEnv
 from troupe_envs.smaclite.maps import MapError, MapSpec, available_maps, load_map
 from troupe_envs.smaclite.units import UNIT_TYPES, UnitType
 
-ALIASES = {"max_episode_steps": "max_cycles", "time_limit": "max_cycles", "map": "map_name"}
-
-
-def parallel_env(render_mode: str | None = None, task_id: str | None = None, **params: Any) -> SMACliteEnv:
-    """A SMAC-lite ``ParallelEnv``; ``params`` are the fields of :class:`SMACliteConfig`."""
-    config = build_config(SMACliteConfig, params, ALIASES)
-    return SMACliteEnv(config, render_mode=render_mode, task_id=task_id)
-
-
-def raw_env(render_mode: str | None = None, **params: Any):
-    """The AEC version of :func:`parallel_env` (PettingZoo's conversion)."""
-    return parallel_to_aec(parallel_env(render_mode=render_mode, **params))
-
-
-env = raw_env
+FAMILY: Family[SMACliteConfig, SMACliteEnv] = Family(
+    SMACliteConfig, SMACliteEnv, aliases={"time_limit": "max_cycles", "map": "map_name"}
+)
+parallel_env, raw_env, env, parameter_names = FAMILY.parallel_env, FAMILY.raw_env, FAMILY.env, FAMILY.parameter_names
 
 __all__ = [
     "ACTION_NAMES",
+    "FAMILY",
     "UNIT_TYPES",
     "MapError",
     "MapSpec",
@@ -39,5 +26,6 @@ __all__ = [
     "env",
     "load_map",
     "parallel_env",
+    "parameter_names",
     "raw_env",
 ]

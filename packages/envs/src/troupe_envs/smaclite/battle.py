@@ -116,12 +116,11 @@ class Battle:
         np.fill_diagonal(same_team, False)
         self.heal_pairs = same_team & self.biological[None, :]  # [medivac, ally it may heal]
         self.upper = np.array([spec.width, spec.height]) - self.radius[:, None]
-        self.rng = np.random.default_rng()
-        self.reset(self.rng)
+        self.reset()
 
     # ------------------------------------------------------------------ reset
-    def reset(self, rng: np.random.Generator) -> None:
-        self.rng = rng
+    def reset(self) -> None:
+        """The map's start (it draws nothing: a battle's randomness is the order of each tick's volleys)."""
         spec = self.spec
         self.pos = np.concatenate([spec.ally_pos, spec.enemy_pos]).copy()
         self.hp = self.hp_max.copy()
@@ -162,13 +161,8 @@ class Battle:
         else:
             self.command[agent], self.target[agent] = ATTACK, self.n_agents + action - 6
 
-    def can_move(self, unit: int) -> np.ndarray:
-        """Whether the point half a move away is open ground, per direction (SMAC's move feasibility)."""
-        probe = self.pos[unit] + DIRECTIONS * (MOVE_AMOUNT / 2)
-        return self._open(probe)
-
     def can_move_all(self) -> np.ndarray:
-        """:meth:`can_move` for every unit at once: ``[unit, direction]``."""
+        """Whether the point half a move away is open ground: ``[unit, direction]`` (SMAC's move feasibility)."""
         probe = self.pos[:, None, :] + DIRECTIONS[None] * (MOVE_AMOUNT / 2)
         return self._open(probe)
 
@@ -181,11 +175,12 @@ class Battle:
         return inside & self.pathable[yi, xi]
 
     # ------------------------------------------------------------------ ticks
-    def run_step(self) -> None:
+    def run_step(self, rng: np.random.Generator) -> None:
+        """The ticks of one env step (fewer once a side has no units left); ``rng`` orders the volleys."""
         for _ in range(TICKS_PER_STEP):
             if not (self.alive[: self.n_agents].any() and self.alive[self.n_agents :].any()):
                 break
-            self._tick()
+            self._tick(rng)
 
     def _measure(self) -> None:
         """Pairwise offsets and centre distances of the current positions (reused until units move)."""
@@ -193,7 +188,7 @@ class Battle:
         self.dist = np.sqrt(np.einsum("ijk,ijk->ij", self.diff, self.diff))
         self.edge = self.dist - self.pair_radius
 
-    def _tick(self) -> None:
+    def _tick(self, rng: np.random.Generator) -> None:
         alive = self.alive
         dist, edge = self.dist, self.edge
         self._choose_targets(dist, edge)
@@ -210,7 +205,7 @@ class Battle:
         else:
             shooters = np.flatnonzero(in_range & (self.cooldown <= 0))
         if shooters.size:
-            self._fire(shooters)
+            self._fire(shooters, rng)
             alive = self.alive
 
         # where each unit walks this tick: after its target, or to its point
@@ -265,8 +260,9 @@ class Battle:
         d = np.where(candidates & reach & alive[None, :], dist[rows], np.inf)
         target[rows] = np.where(d.min(axis=1) < np.inf, d.argmin(axis=1), -1)
 
-    def _fire(self, shooters: np.ndarray) -> None:
-        for a in self.rng.permutation(shooters):
+    def _fire(self, shooters: np.ndarray, rng: np.random.Generator) -> None:
+        """The ready units in ``shooters`` fire at their targets, in an order drawn from ``rng``."""
+        for a in rng.permutation(shooters):
             t = self.target[a]
             if t < 0 or not (self.alive[a] and self.alive[t]):
                 continue  # killed earlier in this tick, or the target is already dead

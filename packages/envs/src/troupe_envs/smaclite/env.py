@@ -8,7 +8,7 @@
 | Observations | `Box(-1, 1)`, SMAC's layout (see :mod:`troupe_envs.smaclite.observations`) |
 | State | `Box(-1, 1)`, SMAC's layout, last actions included by default |
 | Action mask | `infos[agent]["action_mask"]`, int8; a masked action raises `ValueError` (or stops) |
-| Reward | SMAC's team reward (damage, +10 a kill, +200 a win; max return 20), the same for every agent |
+| Reward | SMAC's team reward, the same for every agent (damage, +10 a kill, +200 a win; max return 20; `rewards.py`) |
 
 A medivac's actions 6+j heal ally j instead.
 
@@ -18,44 +18,21 @@ says who won) and is truncated at the map's time limit (SMAC's per map).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any, ClassVar, Literal
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 
 from troupe_envs._utils.actions import ActionChecker
 from troupe_envs._utils.base import TroupeParallelEnv
-from troupe_envs._utils.params import Params, param
 from troupe_envs.smaclite.battle import Battle
+from troupe_envs.smaclite.config import SMACliteConfig
 from troupe_envs.smaclite.maps import MapSpec, load_map
 from troupe_envs.smaclite.observations import ObservationBuilder
 from troupe_envs.smaclite.rendering import render_rgb
+from troupe_envs.smaclite.rewards import TeamReward
 
 ACTION_NAMES = ("no-op", "stop", "north", "south", "east", "west")
-
-
-@dataclass(frozen=True)
-class SMACliteConfig(Params):
-    """Parameters (SMAC's names and defaults).
-
-    ``map_name`` is a shipped map or a path to a map ``.json``; with
-    ``unavailable_actions="stop"`` a masked action stops the unit (a dead one
-    no-ops) instead of raising.
-    """
-
-    label = "smaclite"
-    map_name: str = "3m"
-    max_cycles: int | None = param(None, ge=1, note="None: the map's time limit")
-    reward_only_positive: bool = True
-    reward_death_value: float = param(10.0, ge=0)
-    reward_win: float = param(200.0, ge=0)
-    reward_defeat: float = 0.0
-    reward_negative_scale: float = param(0.5, ge=0)
-    reward_scale: bool = True
-    reward_scale_rate: float = param(20.0, gt=0)
-    state_last_action: bool = True
-    unavailable_actions: Literal["raise", "stop"] = "raise"
 
 
 class SMACliteEnv(TroupeParallelEnv):
@@ -82,12 +59,7 @@ class SMACliteEnv(TroupeParallelEnv):
         self._actions = ActionChecker(self.action_spaces)
         self.state_space = spaces.Box(-1.0, 1.0, (ob.state_dim,), np.float32)
         self.max_cycles = config.max_cycles if config.max_cycles is not None else self.map.time_limit
-        enemies = slice(b.n_agents, None)
-        self.max_reward = (
-            b.n_enemies * config.reward_death_value
-            + config.reward_win
-            + float((b.hp_max[enemies] + b.shield_max[enemies]).sum())
-        )
+        self._reward = TeamReward(b, config)
         self.steps = 0
         self.last_actions = np.full(b.n_agents, -1)
         self.battle_won = False
@@ -95,7 +67,8 @@ class SMACliteEnv(TroupeParallelEnv):
 
     # ------------------------------------------------------------- PettingZoo
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
-        self.battle.reset(self._seed(seed))
+        self._seed(seed)  # the start is the map's; the generator orders the volleys of each tick
+        self.battle.reset()
         self.steps = 0
         self.last_actions[:] = -1
         self.battle_won = False
@@ -112,36 +85,11 @@ class SMACliteEnv(TroupeParallelEnv):
                 if self.config.unavailable_actions == "raise":
                     raise ValueError(self._explain_masked(i, action))
                 chosen[i] = 1 if self.battle.alive[i] else 0
-        b, c = self.battle, self.config
-        nA = b.n_agents
-        before_hp = b.hp + b.shield
-        before_alive = b.alive.copy()
-        for i, action in enumerate(chosen):
-            b.order(i, action)
-        b.run_step()
+        outcome = self._reward.play(chosen, self.np_random)
         self.last_actions[:] = chosen
         self.steps += 1
-
-        lost = before_hp - (b.hp + b.shield)
-        killed = before_alive & ~b.alive
-        delta_enemy = lost[nA:].sum() + c.reward_death_value * killed[nA:].sum()
-        allies_left, enemies_left = b.team_alive(0), b.team_alive(1)
-        only_medivacs = allies_left > 0 and bool(b.healer[:nA][b.alive[:nA]].all())
-        won = enemies_left == 0 and allies_left > 0
-        lost_battle = (allies_left == 0 or only_medivacs) and enemies_left > 0
-        terminated = won or lost_battle or (allies_left == 0 and enemies_left == 0)
-        if c.reward_only_positive:
-            reward = abs(delta_enemy)
-        else:
-            delta_ally = lost[:nA].sum() + c.reward_death_value * killed[:nA].sum()
-            reward = delta_enemy - c.reward_negative_scale * delta_ally
-        if won:
-            reward += c.reward_win
-        elif lost_battle and not c.reward_only_positive:
-            reward += c.reward_defeat
-        if c.reward_scale:
-            reward = reward / (self.max_reward / c.reward_scale_rate)
-        self.battle_won = won
+        self.battle_won = outcome.won
+        terminated = outcome.over
         truncated = not terminated and self.steps >= self.max_cycles
         agents = self.possible_agents
         if terminated or truncated:
@@ -150,12 +98,11 @@ class SMACliteEnv(TroupeParallelEnv):
         obs = self._observations()
         if self.render_mode == "human":
             self.render()
-        reward = float(reward)
         return (
             obs,
-            dict.fromkeys(agents, reward),
-            dict.fromkeys(agents, bool(terminated)),
-            dict.fromkeys(agents, bool(truncated)),
+            dict.fromkeys(agents, outcome.reward),
+            dict.fromkeys(agents, terminated),
+            dict.fromkeys(agents, truncated),
             self._infos(),
         )
 

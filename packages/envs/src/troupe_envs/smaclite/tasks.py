@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from troupe_envs.registry import register
-from troupe_envs.smaclite import load_map, parallel_env
+from troupe_envs.smaclite import FAMILY, load_map
 
 SMAC_TASKS = (
     ("3m", ("paper",)),
@@ -23,7 +23,7 @@ def register_smaclite_tasks() -> None:
         spec = load_map(name)
         register(
             f"smaclite/{name}-v0",
-            parallel_env,
+            FAMILY,
             dict(map_name=name),
             tags=tags,
             description=f"{spec.description}; {spec.time_limit} steps",

@@ -9,6 +9,7 @@ it scores).  ``tools/train_mpe_opponents.py`` remakes them; nothing is pickled.
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from collections.abc import Sequence
@@ -16,6 +17,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from troupe_envs._utils.files import atomic_write
 
 HERE = Path(__file__).parent
 
@@ -65,13 +68,10 @@ def load(name: str) -> PretrainedPolicy:
 
 
 def write_policy(path: str | os.PathLike[str], layers: Sequence[tuple[np.ndarray, np.ndarray]], info: dict) -> Path:
-    """Write ``[(weight [out, in], bias [out]), ...]`` and ``info`` atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Write ``[(weight [out, in], bias [out]), ...]`` and ``info`` as an ``.npz``, atomically."""
     arrays: dict[str, np.ndarray] = {"info": np.array(json.dumps(info))}
     for i, (w, b) in enumerate(layers):
         arrays[f"w{i}"], arrays[f"b{i}"] = np.asarray(w, np.float32), np.asarray(b, np.float32)
-    tmp = path.with_name(f".{path.stem}.tmp.npz")
-    np.savez_compressed(tmp, **arrays)
-    os.replace(tmp, path)
-    return path
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays)
+    return atomic_write(path, buffer.getvalue())
