@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 BENCH_VENV := .venv-bench
 PIP_FLAGS := --disable-pip-version-check --quiet
 
-.PHONY: demo envs-demo test test-fast lint format bench bench-metrics golden clean
+.PHONY: demo envs-demo test test-fast lint format bench bench-metrics golden clean browser
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -39,7 +39,11 @@ demo: $(VENV)/.installed-run
 envs-demo: $(VENV)/.installed-run
 	$(BIN)/python examples/demo.py
 
-test: $(VENV)/.installed-test
+# the headless Chromium that loads troupe-metrics' HTML report in its test (system package, needs root)
+browser:
+	command -v chromium >/dev/null 2>&1 || (apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends chromium)
+
+test: $(VENV)/.installed-test browser
 	$(BIN)/python -m pytest -n 2
 
 test-fast: $(VENV)/.installed-test

@@ -93,9 +93,9 @@ def test_tables_bold_every_best_and_escape_latex():
     from troupe_metrics.paper import Estimate
 
     est = {
-        ("8x8_coop", "A"): Estimate(1.0, 0.1, (1.0,)),
-        ("8x8_coop", "B"): Estimate(1.0, 0.2, (1.0,)),
-        ("8x8_coop", "C"): Estimate(0.5, 0.0, (0.5,)),
+        ("8x8_coop", "A"): Estimate(1.0, 0.1, (0.9, 1.1)),
+        ("8x8_coop", "B"): Estimate(1.0, 0.2, (0.8, 1.2)),
+        ("8x8_coop", "C"): Estimate(0.5, 0.0, (0.5, 0.5)),
     }
     md = tables.to_markdown(est)
     assert md.splitlines()[2] == "| 8x8_coop | **1.00 ± 0.10** | **1.00 ± 0.20** | 0.50 ± 0.00 |"
@@ -104,6 +104,18 @@ def test_tables_bold_every_best_and_escape_latex():
     csv_text = tables.to_csv(est)
     assert csv_text.splitlines()[0] == "task,algorithm,mean,std,n,config_id,step"
     assert tables.to_markdown(est, bigger_is_better=False).count("**") == 2
+    page = tables.to_html(est)
+    assert "<td><strong>1.00 ± 0.10</strong></td>" in page and "<td>0.50 ± 0.00</td>" in page
+
+
+def test_tables_show_n_where_the_spread_is_unknown_or_the_seeds_differ():
+    from troupe_metrics.paper import Estimate
+
+    single = {("t", "A"): Estimate(0.93, 0.0, (0.93,)), ("t", "B"): Estimate(0.5, 0.0, (0.5,))}
+    assert tables.to_markdown(single).splitlines()[2] == "| t | **0.93 (n = 1)** | 0.50 (n = 1) |"
+    assert "0.93 (n = 1)" in tables.to_latex(single) and "$\\pm$" not in tables.to_latex(single)
+    mixed = {("t", "A"): Estimate(0.9, 0.1, (0.8, 1.0)), ("t", "B"): Estimate(0.5, 0.1, (0.4, 0.5, 0.6))}
+    assert tables.to_markdown(mixed).splitlines()[2] == "| t | **0.90 ± 0.10 (n = 2)** | 0.50 ± 0.10 (n = 3) |"
 
 
 # -------------------------------------------------------------- aggregates
@@ -193,6 +205,26 @@ def test_bootstrap_and_permutation_are_seeded_and_sensible():
     assert near.p_value > 0.05
 
 
+def test_across_run_permutation_splits_the_runs_not_the_values():
+    """Regression: with one value per task the callback got 1 + 1 index sets instead of the runs."""
+    rng = np.random.default_rng(0)
+    runs = {"a": rng.normal(0, 1, 3), "b": rng.normal(0, 3, 4)}  # 3 and 4 runs, one value per task: their std
+    values = {name: {"t": np.array([r.std(ddof=1)])} for name, r in runs.items()}
+    pooled = np.concatenate([runs["a"], runs["b"]])
+    shapes = []
+
+    def recompute(task, first, second):
+        shapes.append((first.shape, second.shape))
+        return pooled[first].std(axis=1, ddof=1), pooled[second].std(axis=1, ddof=1)
+
+    test = ranking.permutation_test(values, "a", "b", False, 200, seed=0, recompute=recompute, n_runs={"t": (3, 4)})
+    assert shapes == [((200, 3), (200, 4))]
+    # one task, one value each: every split's statistic is +-1, so no split is less extreme than the data
+    assert test.statistic == 1.0 and test.p_value == 1.0
+    with pytest.raises(ValueError, match="needs both recompute and n_runs"):
+        ranking.permutation_test(values, "a", "b", False, 10, recompute=recompute)
+
+
 def test_across_run_bootstrap_takes_recomputed_samples():
     values = {"a": {"t": np.array([1.0])}, "b": {"t": np.array([2.0])}}
     always_best = {"t": np.zeros((50, 1))}
@@ -229,15 +261,26 @@ def test_pairwise_comparisons_find_the_clear_difference():
     result = reliability_analysis(runs, n_bootstrap=100, seed=0)
     assert result.mean_ranks["DT"]["calm"] < result.mean_ranks["DT"]["wild"]
     tests = pairwise_comparisons(result, n_permutations=200, seed=0)
-    ((dt, significant),) = tests["DT"]
+    ((dt, significant, _),) = tests["DT"]
     assert dt.p_value < 0.01 and significant
     assert set(tests) == {"DT", "SRT", "LRT", "DR", "RR"}
 
 
-def test_benjamini_yekutieli_thresholds():
-    # m = 3: thresholds alpha * i / (3 * c(i)) = 0.05 * [1/3, 2/4.5, 3/5.5]
-    reject = ranking.benjamini_yekutieli([0.01, 0.5, 0.02], alpha=0.05)
+def test_multiple_comparison_thresholds_are_the_references():
+    # m = 3: Benjamini-Yekutieli thresholds alpha * i / (3 * c(i)) = 0.05 * [1/3, 2/4.5, 3/5.5]
+    by = ranking.correction_thresholds(3, 0.05)
+    np.testing.assert_allclose(by, 0.05 * np.array([1 / 3, 2 / 4.5, 3 / 5.5]))
+    np.testing.assert_allclose(ranking.correction_thresholds(3, 0.05, "bonferroni"), [0.05 / 3] * 3)
+    reject, thresholds = ranking.significant([0.01, 0.5, 0.02], alpha=0.05)
     np.testing.assert_array_equal(reject, [True, False, True])
+    np.testing.assert_allclose(thresholds, by[[0, 2, 1]])  # each p-value gets the threshold of its rank
+    # the reference rejects at p < t, so a p-value equal to its threshold is not significant
+    reject, _ = ranking.significant([0.05 / 3, 0.5, 0.9], alpha=0.05, method="bonferroni")
+    np.testing.assert_array_equal(reject, [False, False, False])
+    reject, _ = ranking.significant([np.nextafter(0.05 / 3, 0), 0.5, 0.9], alpha=0.05, method="bonferroni")
+    np.testing.assert_array_equal(reject, [True, False, False])
+    with pytest.raises(ValueError, match="method must be one of"):
+        ranking.significant([0.1], method="holm")
 
 
 # -------------------------------------------------------------------- CLI

@@ -220,3 +220,43 @@ def test_the_aggregates_panels_name_their_x_axis():
     assert [ax.get_xlabel() for ax in fig.axes] == ["normalised score"] * 2
     fig = figures.interval_plot(points, intervals, ["median", "iqm"], xlabel="normalised max return")
     assert {ax.get_xlabel() for ax in fig.axes} == {"normalised max return"}
+
+
+# ---------------------------------------------------------- honest reports
+def test_logs_left_out_are_warned_about_and_counted_in_the_report(tmp_path):
+    shutil.copytree(LOGS / "epymarl", tmp_path / "runs")
+    orphan = tmp_path / "runs" / "qmix" / QMIX.name / "1"
+    (orphan / "config.json").unlink()
+    result = troupe_metrics("report", tmp_path / "runs", "--no-figures", "--bootstrap", "20")
+    assert result.returncode == 0, result.stderr
+    [line] = result.stderr.splitlines()
+    assert line.startswith(f"troupe-metrics: warning: {orphan}: ") and "without config.json" in line
+    assert "3 runs: 2 algorithms" in result.stdout and "* 1 log(s) left out" in result.stdout
+    # qmix has one seed left, ia2c two: the cells give n, and qmix's shows no spread
+    table = result.stdout.split("## Maximum returns (Table 3)")[1].split("##")[0]
+    assert "(n = 2)" in table and " (n = 1)" in table and "± 0.00 (n = 1)" not in table
+
+
+def test_aggregates_csv_holds_plain_numbers_also_without_figures(tmp_path):
+    out = tmp_path / "report"
+    result = troupe_metrics("report", LOGS / "epymarl", "--out", out, "--no-figures", "--bootstrap", "20")
+    assert result.returncode == 0, result.stderr
+    text = (out / "aggregates.csv").read_text()
+    assert "np.float64" not in text and not list(out.glob("*.png"))
+    header, *rows = [line.split(",") for line in text.splitlines()]
+    assert header[:4] == ["algorithm", "median", "median_low", "median_high"] and len(rows) == 2
+    for row in rows:
+        low, point, high = float(row[2]), float(row[1]), float(row[3])
+        assert 0.0 <= low <= point <= high <= 1.0
+    assert (out / "index.html").is_file()
+
+
+def test_sb3_names_given_per_folder_on_the_command_line(tmp_path):
+    shutil.copytree(LOGS / "sb3", tmp_path / "sb3")
+    guessed = troupe_metrics("report", tmp_path / "sb3", "--no-figures", "--bootstrap", "20")
+    assert "guessed the algorithm 'ppo_cartpole'" in guessed.stdout
+    named = troupe_metrics("report", tmp_path / "sb3", "--algorithm", "ppo_cartpole=ppo", "--no-figures")
+    assert named.returncode == 0, named.stderr
+    assert "| ppo |" in named.stdout.replace("**", "") and "guessed" not in named.stdout
+    refused = troupe_metrics("report", tmp_path / "sb3", "--algorithm", "ppo_cartpol=ppo")
+    assert refused.returncode == 2 and "no run lies in a folder named 'ppo_cartpol'" in refused.stderr

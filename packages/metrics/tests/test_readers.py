@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from troupe_metrics import Curve, LogFormatError, Run, load_runs
+from troupe_metrics import Curve, DroppedInputWarning, LogFormatError, Run, load_runs
 from troupe_metrics.readers.tensorboard import read_events, write_events
 from troupe_metrics.writers import write_csv, write_marl_eval
 
@@ -278,3 +278,101 @@ def test_troupe_baselines_run_folder(tmp_path):
     assert r.config == {"learning_rate": 0.0005}
     np.testing.assert_allclose(r.curve("return").values, [0.1, 0.6])
     np.testing.assert_allclose(r.curve("win_rate").values, [0.0, 0.5])
+
+
+# ------------------------------------------------- logs left out, names guessed
+def test_a_sacred_run_folder_without_config_json_is_left_out_with_a_warning(tmp_path):
+    shutil.copytree(LOGS / "epymarl", tmp_path / "runs")
+    orphan = tmp_path / "runs" / "qmix" / "lbforaging:Foraging-8x8-2p-3f-v3" / "1"
+    (orphan / "config.json").unlink()
+    with pytest.warns(DroppedInputWarning, match="without config.json") as caught:
+        runs = load_runs(tmp_path / "runs")
+    assert len(runs) == 3 and str(orphan) in str(caught[0].message)
+
+
+def test_a_test_return_of_nulls_only_is_warned_about(tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(QMIX_1, run)
+    metrics = json.loads((run / "metrics.json").read_text())
+    metrics["test_return_mean"]["values"] = [None] * len(metrics["test_return_mean"]["values"])
+    (run / "metrics.json").write_text(json.dumps(metrics))
+    with pytest.warns(DroppedInputWarning, match=r"metrics.json: 'test_return_mean' holds \d+ entries and not one"):
+        [only] = load_runs(run)
+    assert "return" not in only.curves and "train_return" in only.curves  # the run stays, without that curve
+
+
+def _sb3_eval_run(folder: Path, env_id: str | None = None) -> None:
+    folder.mkdir(parents=True)
+    np.savez(
+        folder / "evaluations.npz",
+        timesteps=np.array([100, 200]),
+        results=np.array([[1.0, 3.0], [5.0, 7.0]]),
+        ep_lengths=np.array([[10, 20], [30, 50]]),
+    )
+    if env_id:
+        (folder / "0.monitor.csv").write_text(f'#{{"t_start": 1.0, "env_id": "{env_id}"}}\nr,l,t\n1.0,10,0.1\n')
+
+
+def test_sb3_names_come_from_what_sb3_writes_else_they_are_guessed_and_said(tmp_path):
+    _sb3_eval_run(tmp_path / "a2c_eval" / "seed_0")
+    _sb3_eval_run(tmp_path / "a2c_eval" / "seed_1", env_id="CartPole-v1")
+    _sb3_eval_run(tmp_path / "tb" / "PPO_1", env_id="CartPole-v1")  # SB3's TensorBoard folder names the class
+    runs = load_runs(tmp_path)
+    guessed = {str(r.seed): (r.algorithm, r.task, r.guessed) for r in runs}
+    algorithm, task, notes = guessed["0"]
+    assert (algorithm, task) == ("a2c_eval", "a2c_eval") and len(notes) == 2
+    assert notes[0].startswith("algorithm 'a2c_eval'") and notes[1].startswith("task 'a2c_eval'")
+    algorithm, task, notes = guessed["1"]
+    assert (algorithm, task) == ("a2c_eval", "CartPole-v1") and len(notes) == 1  # the Monitor names the task
+    algorithm, task, notes = guessed["PPO_1"]
+    assert (algorithm, task, notes) == ("ppo", "CartPole-v1", ())
+    named = load_runs(tmp_path / "a2c_eval", algorithm={"a2c_eval": "a2c"}, task="CartPole-v1")
+    assert {(r.algorithm, r.task, r.guessed) for r in named} == {("a2c", "CartPole-v1", ())}
+    with pytest.raises(ValueError, match="no run lies in a folder named 'a2c_evl'"):
+        load_runs(tmp_path, algorithm={"a2c_evl": "a2c"})
+
+
+def test_sb3_evaluations_keep_the_episode_lengths(tmp_path):
+    _sb3_eval_run(tmp_path / "dqn" / "seed_0")
+    [run] = load_runs(tmp_path)
+    np.testing.assert_array_equal(run.curve("ep_length").values, [15.0, 40.0])
+    np.testing.assert_array_equal(run.episodes["ep_length"].at(200), [30.0, 50.0])
+    np.testing.assert_array_equal(run.episodes["return"].at(200), [5.0, 7.0])
+
+
+# ---------------------------------------------------------- clearer errors
+def test_a_json_file_that_is_not_json_is_not_called_truncated(tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(QMIX_1, run)
+    (run / "metrics.json").write_text("this is not JSON at all }")
+    with pytest.raises(LogFormatError, match=r"metrics.json: is not valid JSON \(Expecting value at line 1") as err:
+        load_runs(run)
+    assert "truncated" not in str(err.value)
+    text = (QMIX_1 / "metrics.json").read_text()
+    (run / "metrics.json").write_text(text[: text.index('"values"') + 15])  # cut inside a list
+    with pytest.raises(LogFormatError, match="looks truncated"):
+        load_runs(run)
+
+
+def test_npz_errors_name_the_array_and_the_fix(tmp_path):
+    folder = tmp_path / "ppo" / "seed_0"
+    folder.mkdir(parents=True)
+    path = folder / "evaluations.npz"
+    np.savez(path, timesteps=np.array([1, 2]))
+    with pytest.raises(LogFormatError, match=r"has no 'results' array \(it holds \['timesteps'\]\); SB3's") as err:
+        load_runs(tmp_path)
+    assert "is not a file in the archive" not in str(err.value) and "damaged" not in str(err.value)
+    path.write_bytes(b"garbage, not a zip archive at all")
+    with pytest.raises(LogFormatError, match=r"is not an \.npz archive") as err:
+        load_runs(tmp_path)
+    assert "allow_pickle" not in str(err.value)
+    np.savez(path, timesteps=np.array([1, 2, 3]), results=np.ones((2, 4)))
+    with pytest.raises(LogFormatError, match=r"timesteps has 3 entries but results has shape \(2, 4\)"):
+        load_runs(tmp_path)
+
+
+def test_a_long_csv_without_its_value_column_says_so(tmp_path):
+    path = tmp_path / "runs.csv"
+    path.write_text("algorithm,task,seed,step,metric\nqmix,3m,0,10,return\n")
+    with pytest.raises(LogFormatError, match="has a 'metric' column but no 'value' column; a long CSV needs both"):
+        load_runs(path)

@@ -5,7 +5,7 @@
 >>> table = max_returns(runs)                   # {(task, algorithm): Estimate(mean, std, ...)}
 """
 
-from troupe_metrics.readers import FORMATS, DuplicateRunWarning, LogFormatError, load_runs
+from troupe_metrics.readers import FORMATS, DroppedInputWarning, DuplicateRunWarning, LogFormatError, load_runs
 from troupe_metrics.runs import Curve, EpisodeReturns, Run, RunSet
 
 __version__ = "0.1.0"
@@ -13,6 +13,7 @@ __version__ = "0.1.0"
 __all__ = [
     "FORMATS",
     "Curve",
+    "DroppedInputWarning",
     "DuplicateRunWarning",
     "EpisodeReturns",
     "LogFormatError",

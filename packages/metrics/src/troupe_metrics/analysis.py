@@ -14,6 +14,7 @@ configuration (as for maximum returns).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -165,18 +166,33 @@ def reliability_analysis(
     return ReliabilityResult(values, mean_ranks, intervals, curves_of)
 
 
-def pairwise_comparisons(
-    result: ReliabilityResult, n_permutations: int = 1000, seed: int = 0, alpha: float = 0.05
-) -> dict[str, list[tuple[ranking.Comparison, bool]]]:
-    """Permutation tests of every pair of algorithms per metric, with the reference's BY correction.
+class Tested(NamedTuple):
+    """One pairwise permutation test, with the corrected threshold it was held against."""
 
-    Returns ``{metric: [(comparison, significant), ...]}``.  Per-run metrics
-    permute the two algorithms' ranks within each task; DR and RR recompute
-    the metric on the two algorithms' runs pooled and split at random, which
-    needs both to share their evaluation steps (other pairs are left out).
+    comparison: ranking.Comparison
+    significant: bool
+    threshold: float
+
+
+def pairwise_comparisons(
+    result: ReliabilityResult,
+    n_permutations: int = 1000,
+    seed: int = 0,
+    alpha: float = 0.05,
+    correction: str = "benjamini-yekutieli",
+) -> dict[str, list[Tested]]:
+    """Permutation tests of every pair of algorithms per metric, corrected for multiple comparisons.
+
+    Returns ``{metric: [Tested(comparison, significant, threshold), ...]}``
+    (``correction`` as :func:`troupe_metrics.ranking.correction_thresholds`;
+    significant means ``p < threshold``, as the reference).  Every test is
+    :func:`troupe_metrics.ranking.permutation_test`: per-run metrics permute the
+    two algorithms' ranks within each task; DR and RR recompute the metric on
+    the two algorithms' runs pooled and split at random, which needs both to
+    share their evaluation steps (other pairs are left out).
     """
     rng = np.random.default_rng(seed)
-    out: dict[str, list[tuple[ranking.Comparison, bool]]] = {}
+    out: dict[str, list[Tested]] = {}
     for name, table in result.values.items():
         algos = list(table)
         if len(algos) < 2:
@@ -185,36 +201,35 @@ def pairwise_comparisons(
         tests = []
         for i, first in enumerate(algos):
             for second in algos[i + 1 :]:
-                if name in ("DR", "RR"):
-                    test = _across_run_permutation(name, table, result.curves, first, second, n_permutations, rng)
-                else:
-                    test = ranking.permutation_test(table, first, second, bigger, n_permutations, seed=rng)
-                if test is not None:
-                    tests.append(test)
-        significant = ranking.benjamini_yekutieli([t.p_value for t in tests], alpha)
-        out[name] = list(zip(tests, significant.tolist()))
+                across = _across_run_inputs(name, result.curves, first, second, sorted(table[first]))
+                if across is False:
+                    continue
+                recompute, n_runs = across if across else (None, None)
+                tests.append(
+                    ranking.permutation_test(
+                        table, first, second, bigger, n_permutations, seed=rng, recompute=recompute, n_runs=n_runs
+                    )
+                )
+        reject, thresholds = ranking.significant([t.p_value for t in tests], alpha, correction)
+        out[name] = [Tested(t, bool(r), float(h)) for t, r, h in zip(tests, reject, thresholds)]
     return out
 
 
-def _across_run_permutation(name, table, curves_of, first, second, n_permutations, rng):
-    bigger = BIGGER_IS_BETTER[name]
-    mean = ranking.mean_ranks(table, bigger)
-    observed = mean[second] - mean[first]
-    tasks = sorted(table[first])
-    null = np.zeros(n_permutations)
+def _across_run_inputs(name: str, curves_of, first: str, second: str, tasks: list[str]):
+    """``(recompute, n_runs)`` for DR and RR; None for per-run metrics; False where the grids differ."""
+    if name not in ("DR", "RR"):
+        return None
+    pooled: dict[str, _RunMatrix] = {}
+    n_runs: dict[str, tuple[int, int]] = {}
     for task in tasks:
         grid_a, runs_a = curves_of[(task, first)]
         grid_b, runs_b = curves_of[(task, second)]
         if grid_a.shape != grid_b.shape or not np.allclose(grid_a, grid_b):
-            return None
-        pooled = _RunMatrix.of(runs_a) + _RunMatrix.of(runs_b)
-        order = np.argsort(rng.random((n_permutations, len(runs_a) + len(runs_b))), axis=1)
-        va = _across_run_samples(name, pooled, order[:, : len(runs_a)])
-        vb = _across_run_samples(name, pooled, order[:, len(runs_a) :])
-        fixed = np.concatenate(
-            [np.atleast_1d(table[a][task]) for a in table if a not in (first, second)] or [np.zeros(0)]
-        )
-        r = ranking.sample_ranks(fixed, np.stack([va, vb], axis=1), bigger)
-        null += (r[:, 1] - r[:, 0]) / len(tasks)
-    p = float(np.mean(np.abs(null) >= abs(observed) - 1e-12))
-    return ranking.Comparison(first, second, float(observed), p)
+            return False
+        pooled[task] = _RunMatrix.of(runs_a) + _RunMatrix.of(runs_b)
+        n_runs[task] = (len(runs_a), len(runs_b))
+
+    def recompute(task: str, first_runs: np.ndarray, second_runs: np.ndarray):
+        return _across_run_samples(name, pooled[task], first_runs), _across_run_samples(name, pooled[task], second_runs)
+
+    return recompute, n_runs

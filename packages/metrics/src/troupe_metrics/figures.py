@@ -35,6 +35,13 @@ def _save(fig, path: str | Path | None):
     return fig
 
 
+def save(fig, *paths: str | Path) -> None:
+    """Save ``fig`` to every path (PNG or PDF by the suffix) and close it."""
+    for path in paths:
+        _save(fig, path)
+    _plt().close(fig)
+
+
 def training_curves(runs: RunSet, task: str, metric: str = "return", path: str | Path | None = None, band: str = "std"):
     """Mean over seeds per algorithm with a shaded band (``"std"`` or ``"minmax"``), as the paper's figure 8."""
     plt = _plt()

@@ -43,7 +43,7 @@ class Estimate:
         return len(self.values)
 
     def __str__(self) -> str:
-        return f"{self.mean:.2f} ± {self.std:.2f}"
+        return f"{self.mean:.2f} (n = 1)" if self.n == 1 else f"{self.mean:.2f} ± {self.std:.2f}"
 
 
 def _estimate(values: np.ndarray, **info) -> Estimate:

@@ -75,6 +75,23 @@ def mean_ranks(values: Values, bigger_is_better: bool) -> dict[str, float]:
     return {a: float(np.mean(np.concatenate(list(per_task.values())))) for a, per_task in r.items()}
 
 
+def normalised_mean_ranks(values: Values, bigger_is_better: bool) -> dict[str, float]:
+    """Mean ranks on the scale ``1..n_algorithms`` (the reference plotter's "normalized mean rank").
+
+    Each rank is scaled by ``n_algorithms / n_values`` of its task: for per-run
+    metrics with ``n`` runs everywhere that is the reference's division by ``n``;
+    across-run metrics (one value per algorithm and task) are unchanged.
+    """
+    r = ranks(values, bigger_is_better)
+    n_algos = len(r)
+    scaled: dict[str, list[np.ndarray]] = {a: [] for a in r}
+    for task in _tasks(values):
+        n_values = sum(r[a][task].size for a in r)
+        for a in r:
+            scaled[a].append(r[a][task] * n_algos / n_values)
+    return {a: float(np.mean(np.concatenate(parts))) for a, parts in scaled.items()}
+
+
 def _rng(seed: int | np.random.Generator | None) -> np.random.Generator:
     return seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
 
@@ -131,6 +148,13 @@ class Comparison:
     p_value: float
 
 
+# ``recompute(task, first_runs, second_runs)``: the metric of each side after the pooled runs of
+# the two algorithms (first's, then second's) were split into the index sets ``first_runs``
+# ``(n_permutations, n_first)`` and ``second_runs`` ``(n_permutations, n_second)``; it returns
+# both sides' values, ``(n_permutations,)`` each.
+Recompute = Callable[[str, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
 def permutation_test(
     values: Values,
     first: str,
@@ -138,14 +162,20 @@ def permutation_test(
     bigger_is_better: bool,
     n_permutations: int = 1000,
     seed: int | np.random.Generator | None = 0,
-    recompute: Callable[[str, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
+    recompute: Recompute | None = None,
+    n_runs: Mapping[str, tuple[int, int]] | None = None,
 ) -> Comparison:
     """Two-sided test of ``mean rank(second) - mean rank(first)`` (both ranked among all algorithms).
 
-    Per-run metrics permute the ranks of the two algorithms within each task;
-    across-run metrics need ``recompute(task, runs_for_first, runs_for_second)``
-    returning both values after the pooled runs were split that way.
+    ``p = mean(|null| >= |observed|)`` over ``n_permutations`` random splits,
+    as rl-reliability-metrics' ``compare_algorithms``.  Per-run metrics permute
+    the two algorithms' ranks within each task.  Across-run metrics (one value
+    per task) permute the *runs*: give ``n_runs[task] = (runs of first, runs of
+    second)`` and ``recompute`` (see :data:`Recompute`), which computes the
+    metric on each random split of the pooled runs.
     """
+    if (recompute is None) != (n_runs is None):
+        raise ValueError("an across-run permutation test needs both recompute and n_runs (the runs per task)")
     rng = _rng(seed)
     r = ranks(values, bigger_is_better)
     observed = np.mean(np.concatenate(list(r[second].values()))) - np.mean(np.concatenate(list(r[first].values())))
@@ -153,44 +183,72 @@ def permutation_test(
     sum_b = np.zeros(n_permutations)
     n_a = n_b = 0
     for task in r[first]:
-        k1 = r[first][task].size
         if recompute is None:
+            k1 = r[first][task].size
             pooled = np.concatenate([r[first][task], r[second][task]])
-            order = np.argsort(rng.random((n_permutations, pooled.size)), axis=1)
-            perm = pooled[order]
+            perm = pooled[_permutations(rng, n_permutations, pooled.size)]
             sum_a += perm[:, :k1].sum(axis=1)
             sum_b += perm[:, k1:].sum(axis=1)
             n_a, n_b = n_a + k1, n_b + pooled.size - k1
             continue
-        n1 = np.atleast_1d(values[first][task]).size
-        n2 = np.atleast_1d(values[second][task]).size
-        for k in range(n_permutations):
-            order = rng.permutation(n1 + n2)
-            v1, v2 = recompute(task, order[:n1], order[n1:])
-            sample = {a: dict(per_task) for a, per_task in values.items()}
-            sample[first][task], sample[second][task] = v1, v2
-            rr = ranks(sample, bigger_is_better)
-            sum_a[k] += rr[first][task].sum()
-            sum_b[k] += rr[second][task].sum()
-        n_a, n_b = n_a + n1, n_b + n2
+        if task not in n_runs:
+            raise ValueError(f"n_runs has no entry for task {task!r}; give (runs of {first}, runs of {second})")
+        n1, n2 = n_runs[task]
+        order = _permutations(rng, n_permutations, n1 + n2)
+        v1, v2 = recompute(task, order[:, :n1], order[:, n1:])
+        v1 = np.asarray(v1, dtype=np.float64).reshape(n_permutations, -1)
+        v2 = np.asarray(v2, dtype=np.float64).reshape(n_permutations, -1)
+        others = [
+            np.atleast_1d(np.asarray(values[a][task], dtype=np.float64)) for a in values if a not in (first, second)
+        ]
+        fixed = np.concatenate(others) if others else np.zeros(0)
+        rr = sample_ranks(fixed, np.concatenate([v1, v2], axis=1), bigger_is_better)
+        sum_a += rr[:, : v1.shape[1]].sum(axis=1)
+        sum_b += rr[:, v1.shape[1] :].sum(axis=1)
+        n_a, n_b = n_a + v1.shape[1], n_b + v2.shape[1]
     null = sum_b / n_b - sum_a / n_a
     p = float(np.mean(np.abs(null) >= abs(observed) - 1e-12))
     return Comparison(first, second, float(observed), p)
 
 
-def benjamini_yekutieli(p_values: Sequence[float], alpha: float = 0.05) -> np.ndarray:
-    """Which comparisons are significant, with the reference's Benjamini-Yekutieli thresholds.
+def _permutations(rng: np.random.Generator, n: int, size: int) -> np.ndarray:
+    """``n`` random permutations of ``range(size)``, one per row."""
+    return np.argsort(rng.random((n, size)), axis=1)
 
-    The i-th smallest p-value (of ``m``) is compared with ``i / (m c(i)) alpha``,
-    ``c(i) = 1 + 1/2 + ... + 1/i``, as rl-reliability-metrics' ``stats_utils`` does.
+
+CORRECTIONS = ("benjamini-yekutieli", "bonferroni")
+
+
+def correction_thresholds(n_comparisons: int, alpha: float = 0.05, method: str = "benjamini-yekutieli") -> np.ndarray:
+    """The p-value thresholds of rl-reliability-metrics' ``multiple_comparisons_correction``.
+
+    Benjamini-Yekutieli: ``i / (m c(i)) alpha`` for ``i = 1..m``, with
+    ``c(i) = 1 + 1/2 + ... + 1/i``; the i-th threshold is for the i-th smallest
+    p-value.  Bonferroni: ``alpha / m`` for every comparison.  ``m`` is the
+    number of comparisons (the reference takes ``n`` algorithms and uses
+    ``m = n (n - 1) / 2``).
+    """
+    if method not in CORRECTIONS:
+        raise ValueError(f"method must be one of {CORRECTIONS}, got {method!r}")
+    if n_comparisons < 0:
+        raise ValueError(f"n_comparisons must be >= 0, got {n_comparisons}")
+    i = np.arange(1, n_comparisons + 1)
+    if method == "bonferroni":
+        return np.full(n_comparisons, alpha / max(n_comparisons, 1))
+    return i / (n_comparisons * np.cumsum(1.0 / i)) * alpha
+
+
+def significant(
+    p_values: Sequence[float], alpha: float = 0.05, method: str = "benjamini-yekutieli"
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(reject, threshold)`` per comparison, in the order given.
+
+    As the reference's plotter: each p-value is compared with the threshold of
+    its rank among the sorted p-values (ties keep their order), and rejected
+    when **strictly** below it (``p < t``).
     """
     p = np.asarray(p_values, dtype=np.float64)
-    m = p.size
-    if m == 0:
-        return np.zeros(0, bool)
-    i = np.arange(1, m + 1)
-    thresholds = i / (m * np.cumsum(1.0 / i)) * alpha
-    order = np.argsort(p, kind="stable")
-    reject = np.zeros(m, bool)
-    reject[order] = p[order] <= thresholds
-    return reject
+    sorted_thresholds = correction_thresholds(p.size, alpha, method)
+    thresholds = np.empty(p.size)
+    thresholds[np.argsort(p, kind="stable")] = sorted_thresholds
+    return p < thresholds, thresholds

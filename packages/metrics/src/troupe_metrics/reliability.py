@@ -1,24 +1,32 @@
-"""Chan et al.'s reliability metrics, as google-research/rl-reliability-metrics computes them.
+"""Chan et al.'s reliability metrics, as google-research/rl-reliability-metrics defines them.
 
 Curves are :class:`~troupe_metrics.runs.Curve` objects (or ``2 x n`` arrays:
 steps, values), one per run of an (algorithm, task).  Windows and eval points
-are in step units, as in the reference.  Each metric has the reference's
-name beside the paper's:
+are in step units, as in the reference.  Every reference metric class has its
+function here; :data:`REFERENCE` maps each class name to it (with the fixed
+arguments that make it that class), and :func:`reference_metric` builds one by name:
 
-| paper | function | reference class | shape | better |
-|---|---|---|---|---|
-| Dispersion across Time (DT) | :func:`dispersion_across_time` | ``IqrWithinRuns`` | runs x eval points | smaller |
-| Short-term Risk across Time (SRT) | :func:`short_term_risk` | ``LowerCVaROnDiffs`` | runs | bigger |
-| Long-term Risk across Time (LRT) | :func:`long_term_risk` | ``UpperCVaROnDrawdown`` [1] | runs | smaller |
-| Dispersion across Runs (DR) | :func:`dispersion_across_runs` | ``IqrAcrossRuns`` | eval points | smaller |
-| Risk across Runs (RR) | :func:`risk_across_runs` | ``LowerCVaROnAcross`` | eval points | bigger |
-| Dispersion across rollouts | :func:`dispersion_across_rollouts` | ``IqrAcrossRollouts`` | rollout sets | smaller |
-| Risk across rollouts | :func:`risk_across_rollouts` | ``LowerCVaRAcrossRollouts`` | rollout sets | bigger |
-| Median performance | :func:`median_performance` | ``MedianPerfDuringTraining`` | runs x eval points | bigger |
+Function (paper name): reference class(es); result shape; which way is better.
+
+* :func:`dispersion_across_time` (DT): ``IqrWithinRuns``, ``MadWithinRuns``,
+  ``StddevWithinRuns``; runs x points; smaller.
+* :func:`high_frequency_energy`: ``HighFreqEnergyWithinRuns``; runs; smaller.
+* :func:`short_term_risk` (SRT): ``LowerCVaROnDiffs``, ``UpperCVaROnDiffs``; runs; bigger.
+* :func:`long_term_risk` (LRT): ``UpperCVaROnDrawdown`` [1]; runs; smaller.
+* :func:`max_drawdown`: ``MaxDrawdown``; runs; smaller.
+* :func:`risk_of_raw_values`: ``LowerCVaROnRaw``, ``UpperCVaROnRaw``; runs; bigger.
+* :func:`median_performance`: ``MedianPerfDuringTraining``; runs x points; bigger.
+* :func:`dispersion_across_runs` (DR): ``IqrAcrossRuns``, ``MadAcrossRuns``,
+  ``StddevAcrossRuns``; points; smaller.
+* :func:`risk_across_runs` (RR): ``LowerCVaROnAcross``, ``UpperCVaROnAcross``; points; bigger.
+* :func:`dispersion_across_rollouts`: ``IqrAcrossRollouts``, ``MadAcrossRollouts``,
+  ``StddevAcrossRollouts``; rollout sets; smaller.
+* :func:`risk_across_rollouts`: ``LowerCVaRAcrossRollouts``, ``UpperCVaRAcrossRollouts``; sets; bigger.
+* :func:`median_performance_across_rollouts`: ``MedianPerfAcrossRollouts``; sets; bigger.
 
 [1] ``tail="lower"`` gives ``LowerCVaROnDrawdown``.
 
-Where the reference is degenerate we differ, on purpose:
+Where the reference is degenerate or not portable we differ, on purpose:
 
 * CVaR: the reference keeps ``x <= VaR`` with ``VaR`` from
   ``scipy.stats.scoreatpercentile``, whose interpolation can land one ulp
@@ -29,204 +37,154 @@ Where the reference is degenerate we differ, on purpose:
 * LRT: the reference's ``LowerCVaROnDrawdown`` (named by its example config)
   is 0 for almost every run, since the drawdown is 0 at every running peak;
   the informative tail is the upper one, our default (``tail="upper"``).
+* The low-pass filter runs in second-order sections, not the reference's
+  transfer function, whose result depends on numpy's BLAS (see
+  :func:`~troupe_metrics.curve_ops.lowpass_filter`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
-from scipy import signal, stats
 
+from troupe_metrics.curve_ops import (
+    DISPERSIONS,
+    CurveLike,
+    across_runs,
+    as_curves,
+    band,
+    baseline_divisor,
+    curve_range,
+    cvar,
+    differences,
+    dispersion_fn,
+    drawdown,
+    iqr,
+    lowpass_filter,
+    mad,
+    std,
+    trailing_windows,
+    valid_eval_points,
+    window_and_points,
+)
+from troupe_metrics.rollouts import (
+    dispersion_across_rollouts,
+    median_performance_across_rollouts,
+    risk_across_rollouts,
+)
 from troupe_metrics.runs import Curve
 
-CurveLike = Curve | np.ndarray
+__all__ = [
+    "BIGGER_IS_BETTER",
+    "DISPERSIONS",
+    "REFERENCE",
+    "ReferenceMetric",
+    "across_runs",
+    "curve_range",
+    "cvar",
+    "differences",
+    "dispersion_across_rollouts",
+    "dispersion_across_runs",
+    "dispersion_across_time",
+    "drawdown",
+    "high_frequency_energy",
+    "iqr",
+    "long_term_risk",
+    "lowpass_filter",
+    "mad",
+    "max_drawdown",
+    "median_performance",
+    "median_performance_across_rollouts",
+    "reference_metric",
+    "risk_across_rollouts",
+    "risk_across_runs",
+    "risk_of_raw_values",
+    "short_term_risk",
+    "std",
+    "valid_eval_points",
+]
 
 
-def _as_curves(curves: Sequence[CurveLike]) -> list[Curve]:
-    out = []
-    for c in curves:
-        if isinstance(c, Curve):
-            out.append(c)
-        else:
-            arr = np.asarray(c, dtype=np.float64)
-            if arr.ndim != 2 or arr.shape[0] != 2:
-                raise ValueError(f"a curve must be a Curve or a 2 x n array (steps, values), got shape {arr.shape}")
-            out.append(Curve(arr[0], arr[1]))
-    if not out:
-        raise ValueError("no curves given")
-    for c in out:
-        if np.isnan(c.values).any():
-            raise ValueError("a curve holds NaN values; drop them first (the readers drop unlogged points)")
-    return out
-
-
-# ----------------------------------------------------------------- helpers
-def differences(curve: Curve) -> Curve:
-    """``dy/dt`` between consecutive points, at the later step (the reference's detrending)."""
-    if len(curve) < 2:
-        raise ValueError("differencing needs a curve of at least 2 points")
-    return Curve(curve.steps[1:], np.diff(curve.values) / np.diff(curve.steps))
-
-
-def curve_range(curve: Curve) -> float:
-    """95th percentile minus the **first** value (the reference's ``curve_range`` baseline)."""
-    return float(np.percentile(curve.values, 95) - curve.values[0])
-
-
-def drawdown(values: np.ndarray) -> np.ndarray:
-    return np.maximum.accumulate(values) - values
-
-
-def cvar(values: np.ndarray, alpha: float = 0.05, tail: str = "lower") -> float:
-    """Mean of the ``alpha`` tail: values at or below the ``100 alpha`` percentile.
-
-    ``tail="upper"``: values at or above the ``100 (1 - alpha)`` percentile.
-    """
-    x = np.asarray(values, dtype=np.float64).reshape(-1)
-    if x.size == 0:
-        raise ValueError("CVaR of no values")
-    if not 0 < alpha <= 1:
-        raise ValueError(f"alpha must lie in (0, 1], got {alpha}")
-    if tail == "lower":
-        var = stats.scoreatpercentile(x, 100 * alpha)
-        kept = x[(x <= var) | np.isclose(x, var, rtol=1e-12, atol=0.0)]
-    elif tail == "upper":
-        var = stats.scoreatpercentile(x, 100 * (1 - alpha))
-        kept = x[(x >= var) | np.isclose(x, var, rtol=1e-12, atol=0.0)]
-    else:
-        raise ValueError(f"tail must be 'lower' or 'upper', got {tail!r}")
-    return float(kept.mean())
-
-
-def iqr(values: np.ndarray, axis: int | None = None) -> np.ndarray | float:
-    """75th minus 25th percentile, linear interpolation (``scipy.stats.iqr``'s default, at numpy's speed)."""
-    q75, q25 = np.percentile(values, [75, 25], axis=axis)
-    return q75 - q25
-
-
-def lowpass_filter(curve: Curve, threshold: float) -> Curve:
-    """8th-order Butterworth run forward and backward (the reference's ``lowpass_filter``).
-
-    ``threshold`` is the cut-off as a fraction of the Nyquist frequency, per sample.
-    """
-    b, a = signal.butter(8, threshold)
-    y = curve.values
-    return Curve(curve.steps, signal.filtfilt(b, a, y, padlen=min(len(y) - 1, 3 * max(len(a), len(b)))))
-
-
-def _baseline(curve: Curve, baseline: str | float | None) -> float:
-    if baseline is None:
-        return 1.0
-    if baseline == "curve_range":
-        # a run that never rises above its first value has no range; the reference divides by 0
-        # (inf/NaN), we leave such a run unnormalised
-        value = curve_range(curve)
-        return value if abs(value) > 1e-12 else 1.0
-    if isinstance(baseline, (int, float)):
-        return float(baseline)
-    raise ValueError(f"baseline must be None, 'curve_range' or a number, got {baseline!r}")
-
-
-def valid_eval_points(curves: Sequence[Curve], window: float) -> np.ndarray:
-    """Steps present in every curve, from ``min(common) + window - 1`` on."""
-    common = curves[0].steps
-    for c in curves[1:]:
-        common = np.intersect1d(common, c.steps)
-    if common.size == 0:
-        raise ValueError("the curves share no step; give eval_points and a window_size")
-    return common[common >= common.min() + window - 1]
-
-
-def _trailing_windows(curve: Curve, eval_points: np.ndarray, window: float, fn) -> np.ndarray:
-    out = np.empty(len(eval_points))
-    for k, e in enumerate(eval_points):
-        inside = (curve.steps >= e - window + 1) & (curve.steps <= e)
-        if not inside.any():
-            raise ValueError(
-                f"no step of the curve lies in the window of size {window:g} ending at eval point {e:g}; "
-                "use a larger window_size or eval points within the curve"
-            )
-        out[k] = fn(curve.values[inside])
-    return out
-
-
-def across_runs(
-    curves: Sequence[Curve], eval_points: Sequence[float] | None, window: float | None, lowpass: float | None
-) -> np.ndarray:
-    """``runs x eval points`` values for across-run metrics (the reference's ``across_runs_preprocess``).
-
-    Without eval points: all common steps.  With a window: each curve's nearest
-    step to each eval point (ties to the earlier), which must be closer than
-    ``window / 2``; without one: the value exactly at the eval point.
-    """
-    if eval_points is None:
-        eval_points, window = valid_eval_points(curves, 1), None
-    eval_points = np.asarray(eval_points, dtype=np.float64)
-    if lowpass is not None:
-        curves = [lowpass_filter(c, lowpass) for c in curves]
-    out = np.empty((len(curves), eval_points.size))
-    for i, c in enumerate(curves):
-        for k, e in enumerate(eval_points):
-            if window is None:
-                hit = np.flatnonzero(c.steps == e)
-                if not hit.size:
-                    raise ValueError(
-                        f"run {i} has no value at eval point {e:g}; give a window_size to use the nearest step"
-                    )
-                out[i, k] = c.values[hit[0]]
-            else:
-                j = int(np.argmin(np.abs(c.steps - e)))
-                if abs(c.steps[j] - e) >= window / 2:
-                    raise ValueError(f"run {i} has no step within {window / 2:g} of eval point {e:g}")
-                out[i, k] = c.values[j]
-    return out
-
-
-# ----------------------------------------------------------------- online metrics
+# ----------------------------------------------------------------- within runs
 def dispersion_across_time(
     curves: Sequence[CurveLike],
     window_size: float | None = None,
     eval_points: Sequence[float] | None = None,
     baseline: str | float | None = None,
+    dispersion: str = "iqr",
 ) -> np.ndarray:
-    """DT: IQR of the differenced curve in a trailing window at each eval point (``runs x points``).
+    """DT: dispersion of the differenced curve in a trailing window at each eval point (``runs x points``).
 
-    ``window_size=None`` spans all the steps the (differenced) curves share, so
-    there is one value, at the last shared step; ``eval_points=None`` takes every
-    shared step with a full window before it.  ``baseline="curve_range"`` divides
-    by each run's ``curve_range`` of the raw curve.
-    The reference's example config uses a window one evaluation shorter than the
-    raw-curve window (99 000 for 100 000) because differencing drops the first point.
+    ``dispersion`` is ``"iqr"`` (``IqrWithinRuns``), ``"mad"`` or ``"std"``
+    (ddof 1).  ``window_size=None`` spans all the steps the (differenced)
+    curves share, so there is one value, at the last shared step;
+    ``eval_points=None`` takes every shared step with a full window before it.
+    ``baseline="curve_range"`` divides by each run's ``curve_range`` of the raw
+    curve.  The reference's example config uses a window one evaluation shorter
+    than the raw-curve window (99 000 for 100 000) because differencing drops
+    the first point.
     """
-    raw = _as_curves(curves)
+    fn = dispersion_fn(dispersion)
+    raw = as_curves(curves)
     diffs = [differences(c) for c in raw]
-    window, points = _window_and_points(diffs, window_size, eval_points)
-    return np.array([_trailing_windows(d, points, window, iqr) / _baseline(c, baseline) for c, d in zip(raw, diffs)])
+    window, points = window_and_points(diffs, window_size, eval_points)
+    return np.array(
+        [trailing_windows(d, points, window, fn) / baseline_divisor(c, baseline) for c, d in zip(raw, diffs)]
+    )
 
 
-def _window_and_points(
-    curves: Sequence[Curve], window_size: float | None, eval_points: Sequence[float] | None
-) -> tuple[float, np.ndarray]:
-    """The reference's defaults: no window spans the steps all curves share; no eval points
-    means every shared step with a full window before it (so without a window, the last one)."""
-    if window_size is None:
-        common = valid_eval_points(curves, 1)
-        window_size = float(common[-1] - common[0] + 1)
-    if eval_points is None:
-        return window_size, valid_eval_points(curves, window_size)
-    return window_size, np.asarray(eval_points, dtype=np.float64)
+def high_frequency_energy(curves: Sequence[CurveLike], thresh: float) -> np.ndarray:
+    """Share of each run's spectral energy above the frequency ``thresh`` (``HighFreqEnergyWithinRuns``).
+
+    ``sum |FFT|^2 at f > thresh / sum |FFT|^2 at f > 0`` with
+    ``f = fftfreq(n, steps[1] - steps[0])``: ``thresh`` is in cycles per step
+    unit, and the curve must be evenly spaced (the reference assumes it; we check).
+    """
+    out = []
+    for c in as_curves(curves):
+        if len(c) < 3:
+            raise ValueError("the high-frequency energy needs a curve of at least 3 points")
+        gaps = np.diff(c.steps)
+        if not np.allclose(gaps, gaps[0], rtol=1e-9, atol=0.0):
+            raise ValueError(
+                "the high-frequency energy needs evenly spaced steps (the FFT assumes them); "
+                "align the runs first (troupe_metrics.align)"
+            )
+        power = np.abs(np.fft.fft(c.values)) ** 2
+        freqs = np.fft.fftfreq(c.values.size, gaps[0])
+        total = power[freqs > 0].sum()
+        if total == 0:
+            raise ValueError("a constant curve has no energy above frequency 0; its high-frequency share is undefined")
+        out.append(power[freqs > thresh].sum() / total)
+    return np.array(out)
+
+
+def _per_run_cvar(
+    curves: Sequence[CurveLike],
+    transform: Callable[[Curve], np.ndarray],
+    alpha: float,
+    baseline: str | float | None,
+    tail: str,
+) -> np.ndarray:
+    """CVaR of ``transform(curve / baseline)`` for each run (the reference's ``_CVaR`` on one curve)."""
+    out = []
+    for c in as_curves(curves):
+        scaled = Curve(c.steps, c.values / baseline_divisor(c, baseline))
+        out.append(cvar(transform(scaled), alpha, tail))
+    return np.array(out)
 
 
 def short_term_risk(
-    curves: Sequence[CurveLike], alpha: float = 0.05, baseline: str | float | None = None
+    curves: Sequence[CurveLike], alpha: float = 0.05, baseline: str | float | None = None, tail: str = "lower"
 ) -> np.ndarray:
-    """SRT: lower CVaR of the differences of each (baseline-normalised) curve, one value per run."""
-    out = []
-    for c in _as_curves(curves):
-        scaled = Curve(c.steps, c.values / _baseline(c, baseline))
-        out.append(cvar(differences(scaled).values, alpha, "lower"))
-    return np.array(out)
+    """SRT: CVaR of the differences of each (baseline-normalised) curve, one value per run.
+
+    ``tail="lower"`` is ``LowerCVaROnDiffs``, ``"upper"`` ``UpperCVaROnDiffs``.
+    """
+    return _per_run_cvar(curves, lambda c: differences(c).values, alpha, baseline, tail)
 
 
 def long_term_risk(
@@ -237,25 +195,72 @@ def long_term_risk(
     ``tail="upper"`` (default) averages the worst drawdowns (``UpperCVaROnDrawdown``);
     ``tail="lower"`` is the reference example config's ``LowerCVaROnDrawdown``.
     """
-    return np.array([cvar(drawdown(c.values / _baseline(c, baseline)), alpha, tail) for c in _as_curves(curves)])
+    return _per_run_cvar(curves, lambda c: drawdown(c.values), alpha, baseline, tail)
 
 
+def risk_of_raw_values(
+    curves: Sequence[CurveLike], alpha: float = 0.05, baseline: str | float | None = None, tail: str = "lower"
+) -> np.ndarray:
+    """CVaR of each (baseline-normalised) curve's values (``LowerCVaROnRaw`` / ``UpperCVaROnRaw``)."""
+    return _per_run_cvar(curves, lambda c: c.values, alpha, baseline, tail)
+
+
+def max_drawdown(
+    curves: Sequence[CurveLike], baseline: float | None = None, mean_normalize: bool = False
+) -> np.ndarray:
+    """The largest fall from a running peak of each run (``MaxDrawdown``).
+
+    ``baseline`` is **subtracted** first (as the reference does); ``mean_normalize``
+    then divides each curve by the absolute value of its mean.
+    """
+    out = []
+    for c in as_curves(curves):
+        values = c.values if baseline is None else c.values - float(baseline)
+        if mean_normalize:
+            scale = abs(values.mean())
+            if scale == 0:
+                raise ValueError("mean_normalize divides by |mean| of the curve, which is 0 here")
+            values = values / scale
+        out.append(drawdown(values).max())
+    return np.array(out)
+
+
+def median_performance(
+    curves: Sequence[CurveLike],
+    window_size: float | None = None,
+    eval_points: Sequence[float] | None = None,
+    baseline: float | tuple[float, float] | None = None,
+) -> np.ndarray:
+    """Median of the raw curve in a trailing window (``runs x points``; ``MedianPerfDuringTraining``).
+
+    A float ``baseline`` divides the values, ``(lo, hi)`` maps them to ``(v - lo) / (hi - lo)``.
+    """
+    raw = as_curves(curves)
+    window, points = window_and_points(raw, window_size, eval_points)
+    scaled = [Curve(c.steps, band(c.values, baseline)) for c in raw]
+    return np.array([trailing_windows(c, points, window, np.median) for c in scaled])
+
+
+# ----------------------------------------------------------------- across runs
 def dispersion_across_runs(
     curves: Sequence[CurveLike],
     eval_points: Sequence[float] | None = None,
     window_size: float | None = None,
     lowpass_thresh: float | None = None,
     baseline: str | float | None = None,
+    dispersion: str = "iqr",
 ) -> np.ndarray:
-    """DR: IQR over runs at each eval point; ``"curve_range"`` divides by the runs' median curve range."""
-    raw = _as_curves(curves)
-    values = across_runs(raw, eval_points, window_size, lowpass_thresh)
-    result = iqr(values, axis=0)
+    """DR: dispersion over runs at each eval point (``IqrAcrossRuns``, or ``"mad"``, ``"std"``).
+
+    ``baseline="curve_range"`` divides by the median of the runs' curve ranges
+    (of the unfiltered curves, as the reference).
+    """
+    fn = dispersion_fn(dispersion)
+    raw = as_curves(curves)
+    result = np.asarray(fn(across_runs(raw, eval_points, window_size, lowpass_thresh), axis=0), dtype=np.float64)
     if baseline == "curve_range":
-        result = result / np.median([curve_range(c) for c in raw])
-    elif baseline is not None:
-        result = result / _baseline(raw[0], baseline)
-    return result
+        return result / np.median([curve_range(c) for c in raw])
+    return result / baseline_divisor(raw[0], baseline)
 
 
 def risk_across_runs(
@@ -265,84 +270,75 @@ def risk_across_runs(
     window_size: float | None = None,
     lowpass_thresh: float | None = None,
     baseline: str | float | None = None,
+    tail: str = "lower",
 ) -> np.ndarray:
-    """RR: lower CVaR over runs at each eval point, after dividing each run by its baseline."""
-    raw = [Curve(c.steps, c.values / _baseline(c, baseline)) for c in _as_curves(curves)]
-    values = across_runs(raw, eval_points, window_size, lowpass_thresh)
-    return np.array([cvar(values[:, k], alpha, "lower") for k in range(values.shape[1])])
+    """RR: CVaR over runs at each eval point, after dividing each run by its baseline.
 
-
-def median_performance(
-    curves: Sequence[CurveLike],
-    window_size: float | None = None,
-    eval_points: Sequence[float] | None = None,
-    baseline: float | tuple[float, float] | None = None,
-) -> np.ndarray:
-    """Median of the raw curve in a trailing window (``runs x points``).
-
-    A float ``baseline`` divides the values, ``(lo, hi)`` maps them to ``(v - lo) / (hi - lo)``.
+    ``tail="lower"`` is ``LowerCVaROnAcross``, ``"upper"`` ``UpperCVaROnAcross``.
     """
-    scaled = []
-    for c in _as_curves(curves):
-        values = c.values
-        if isinstance(baseline, tuple):
-            lo, hi = baseline
-            values = (values - lo) / (hi - lo)
-        elif baseline is not None:
-            values = values / baseline
-        scaled.append(Curve(c.steps, values))
-    window, points = _window_and_points(scaled, window_size, eval_points)
-    return np.array([_trailing_windows(c, points, window, np.median) for c in scaled])
+    raw = [Curve(c.steps, c.values / baseline_divisor(c, baseline)) for c in as_curves(curves)]
+    values = across_runs(raw, eval_points, window_size, lowpass_thresh)
+    return np.array([cvar(values[:, k], alpha, tail) for k in range(values.shape[1])])
 
 
-# ----------------------------------------------------------------- offline metrics (fixed policy)
-def _returns(rollouts: np.ndarray) -> np.ndarray:
-    """A rollout set as 1-D returns (the reference's ``2 x n`` layout, index then returns, too)."""
-    r = np.asarray(rollouts, dtype=np.float64)
-    if r.ndim == 2 and r.shape[0] == 2:
-        r = r[1]
-    if r.ndim != 1 or r.size == 0:
-        raise ValueError(f"a rollout set must be returns (n,) or a 2 x n array (index, returns), got shape {r.shape}")
-    return r
+# ----------------------------------------------------------------- by reference name
+@dataclass(frozen=True)
+class ReferenceMetric:
+    """One rl-reliability-metrics class: our function with the arguments that make it that class."""
+
+    function: Callable[..., np.ndarray]
+    fixed: dict
+    bigger_is_better: bool
+    dims: str  # the reference's result_dimensions: ATRP (runs x points), ATR (runs or sets), ATP (points)
 
 
-def dispersion_across_rollouts(rollout_sets: Sequence[np.ndarray], baseline: str | float | None = None) -> np.ndarray:
-    """IQR of the returns in each rollout set; ``"median_perf"`` divides by the set's median."""
-    out = []
-    for returns in rollout_sets:
-        r = _returns(returns)
-        value = iqr(r)
-        if baseline == "median_perf":
-            value /= np.median(r)
-        elif baseline is not None:
-            value /= float(baseline)
-        out.append(value)
-    return np.array(out)
+def _entry(function, dims, bigger, **fixed) -> ReferenceMetric:
+    return ReferenceMetric(function, fixed, bigger, dims)
 
 
-def risk_across_rollouts(
-    rollout_sets: Sequence[np.ndarray], alpha: float = 0.05, baseline: str | float | None = None, tail: str = "lower"
-) -> np.ndarray:
-    """CVaR (lower by default) of the returns in each rollout set, after dividing by the baseline."""
-    out = []
-    for returns in rollout_sets:
-        r = _returns(returns)
-        if baseline == "median_perf":
-            r = r / np.median(r)
-        elif baseline is not None:
-            r = r / float(baseline)
-        out.append(cvar(r, alpha, tail))
-    return np.array(out)
-
-
-# which way is better, for rankings (the reference's ``bigger_is_better``)
-BIGGER_IS_BETTER = {
-    "dispersion_across_time": False,
-    "short_term_risk": True,
-    "long_term_risk": False,
-    "dispersion_across_runs": False,
-    "risk_across_runs": True,
-    "median_performance": True,
-    "dispersion_across_rollouts": False,
-    "risk_across_rollouts": True,
+REFERENCE: dict[str, ReferenceMetric] = {
+    **{
+        f"{prefix}WithinRuns": _entry(dispersion_across_time, "ATRP", False, dispersion=name)
+        for prefix, name in (("Iqr", "iqr"), ("Mad", "mad"), ("Stddev", "std"))
+    },
+    **{
+        f"{prefix}AcrossRuns": _entry(dispersion_across_runs, "ATP", False, dispersion=name)
+        for prefix, name in (("Iqr", "iqr"), ("Mad", "mad"), ("Stddev", "std"))
+    },
+    **{
+        f"{prefix}AcrossRollouts": _entry(dispersion_across_rollouts, "ATR", False, dispersion=name)
+        for prefix, name in (("Iqr", "iqr"), ("Mad", "mad"), ("Stddev", "std"))
+    },
+    "HighFreqEnergyWithinRuns": _entry(high_frequency_energy, "ATR", False),
+    "MaxDrawdown": _entry(max_drawdown, "ATR", False),
+    "LowerCVaROnDiffs": _entry(short_term_risk, "ATR", True, tail="lower"),
+    "UpperCVaROnDiffs": _entry(short_term_risk, "ATR", True, tail="upper"),
+    "LowerCVaROnDrawdown": _entry(long_term_risk, "ATR", False, tail="lower"),
+    "UpperCVaROnDrawdown": _entry(long_term_risk, "ATR", False, tail="upper"),
+    "LowerCVaROnRaw": _entry(risk_of_raw_values, "ATR", True, tail="lower"),
+    "UpperCVaROnRaw": _entry(risk_of_raw_values, "ATR", True, tail="upper"),
+    "LowerCVaROnAcross": _entry(risk_across_runs, "ATP", True, tail="lower"),
+    "UpperCVaROnAcross": _entry(risk_across_runs, "ATP", True, tail="upper"),
+    "MedianPerfDuringTraining": _entry(median_performance, "ATRP", True),
+    "LowerCVaRAcrossRollouts": _entry(risk_across_rollouts, "ATR", True, tail="lower"),
+    "UpperCVaRAcrossRollouts": _entry(risk_across_rollouts, "ATR", True, tail="upper"),
+    "MedianPerfAcrossRollouts": _entry(median_performance_across_rollouts, "ATR", True),
 }
+
+
+def reference_metric(name: str, **params) -> Callable[[Sequence[CurveLike]], np.ndarray]:
+    """The metric the reference class ``name`` computes, with its constructor's ``params``.
+
+    >>> iqr_across = reference_metric("IqrAcrossRuns", eval_points=[50_000], window_size=100_000)
+    >>> iqr_across(curves)  # doctest: +SKIP
+    """
+    try:
+        entry = REFERENCE[name]
+    except KeyError:
+        raise ValueError(f"unknown reference metric {name!r}; known: {', '.join(sorted(REFERENCE))}") from None
+    return partial(entry.function, **entry.fixed, **params)
+
+
+# which way is better, for rankings (the reference's ``bigger_is_better``), by function name
+BIGGER_IS_BETTER = {entry.function.__name__: entry.bigger_is_better for entry in REFERENCE.values()}
+BIGGER_IS_BETTER["long_term_risk"] = False

@@ -111,6 +111,7 @@ class Run:
     env: str = ""
     source: str = ""
     config_id: str = ""
+    guessed: tuple[str, ...] = ()  # what the reader inferred rather than read, e.g. "algorithm 'x' (the folder name)"
 
     def __post_init__(self) -> None:
         if not self.config_id:

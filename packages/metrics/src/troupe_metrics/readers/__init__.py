@@ -5,7 +5,9 @@
   ``env_args.key`` or ``map_name``, ``seed``).
 * ``sb3``: Stable-Baselines3 run folders (``*monitor.csv``, ``progress.csv`` /
   ``.json``, ``evaluations.npz``, event files); algorithm, task and seed from
-  the arguments, else the folder names (``seed_<n>``) and the Monitor's ``env_id``.
+  the arguments, else SB3's TensorBoard folder name (``PPO_1``), the Monitor's
+  ``env_id`` and ``seed_<n>`` in the path; what is guessed from folder names
+  is listed in ``Run.guessed``.
   troupe-baselines run folders are SB3-style too, and their ``run.json`` names
   the algorithm, task, seed and hyperparameters.
 * ``tensorboard``: ``events.out.tfevents.*`` scalars (no TensorFlow needed).
@@ -18,6 +20,6 @@ Canonical curve names: ``return`` (evaluation return), ``win_rate`` and
 """
 
 from troupe_metrics.readers.auto import FORMATS, load_runs
-from troupe_metrics.readers.errors import DuplicateRunWarning, LogFormatError
+from troupe_metrics.readers.errors import DroppedInputWarning, DuplicateRunWarning, LogFormatError
 
-__all__ = ["FORMATS", "DuplicateRunWarning", "LogFormatError", "load_runs"]
+__all__ = ["FORMATS", "DroppedInputWarning", "DuplicateRunWarning", "LogFormatError", "load_runs"]

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 from troupe_metrics.readers import marl_eval, sacred, sb3, table, tensorboard
 from troupe_metrics.readers.common import add_curve, read_json, seed_from_path
-from troupe_metrics.readers.errors import DuplicateRunWarning, LogFormatError
+from troupe_metrics.readers.errors import DroppedInputWarning, DuplicateRunWarning, LogFormatError
 from troupe_metrics.runs import Curve, EpisodeReturns, Run, RunSet
 from troupe_metrics.writers import REPORT_MARKER
 
@@ -33,8 +33,8 @@ def load_runs(
     paths: str | os.PathLike[str] | Iterable[str | os.PathLike[str]],
     format: str = "auto",
     *,
-    algorithm: str | None = None,
-    task: str | None = None,
+    algorithm: str | Mapping[str, str] | None = None,
+    task: str | Mapping[str, str] | None = None,
     seed: int | str | None = None,
     exclude: Iterable[str | os.PathLike[str]] = (),
 ) -> RunSet:
@@ -43,7 +43,14 @@ def load_runs(
     ``format`` names the reader (see :mod:`troupe_metrics.readers`) or
     ``"auto"`` to detect it per file.  ``algorithm``, ``task`` and ``seed``
     fill in what a format does not record (SB3 and TensorBoard logs) and
-    override it otherwise.
+    override it otherwise.  ``algorithm`` and ``task`` may also map folder
+    names to names (``{"a2c_eval": "a2c"}``): every run under a folder of that
+    name gets it.  What a reader had to guess (an SB3 algorithm from a folder
+    name) is listed in ``run.guessed``.
+
+    Logs that are left out, such as an EPyMARL run folder without its
+    ``config.json`` or a return curve of nulls only, give a
+    :class:`DroppedInputWarning` naming the path.
 
     The search leaves out the folders in ``exclude`` and every folder holding
     :data:`~troupe_metrics.writers.REPORT_MARKER` (a ``troupe-metrics report``
@@ -71,16 +78,41 @@ def load_runs(
             other = "" if format == "auto" else ", or another format"
             raise LogFormatError(path, f"holds no {known}; give the folder your tool wrote its runs to{other}")
         runs.extend(found)
+    _rename(runs, "algorithm", algorithm)
+    _rename(runs, "task", task)
     for run in runs:
-        if algorithm is not None:
-            run.algorithm = algorithm
-        if task is not None:
-            run.task = task
-            run.env = ""
-            run.__post_init__()
         if seed is not None:
             run.seed = seed
     return RunSet(_drop_duplicates(runs))
+
+
+def _rename(runs: list[Run], key: str, name: str | Mapping[str, str] | None) -> None:
+    """Set ``key`` of every run to ``name``, or of the runs under each folder named in a mapping."""
+    if name is None:
+        return
+    mapping = name if isinstance(name, Mapping) else None
+    used = set()
+    for run in runs:
+        if mapping is None:
+            value = name
+        else:
+            folders = set(Path(run.source).parts)
+            hits = [folder for folder in mapping if folder in folders]
+            if not hits:
+                continue
+            used.update(hits)
+            value = mapping[hits[-1]]
+        setattr(run, key, str(value))
+        run.guessed = tuple(g for g in run.guessed if not g.startswith(key))
+        if key == "task":
+            run.env = ""
+            run.__post_init__()
+    unused = sorted(set(mapping or ()) - used)
+    if unused:
+        raise ValueError(
+            f"no run lies in a folder named {', '.join(map(repr, unused))} (given as --{key} FOLDER=NAME); "
+            "name a folder on the runs' paths"
+        )
 
 
 def _is_report(path: Path) -> bool:
@@ -121,6 +153,14 @@ def _load(path: Path, fmt: str, skip: frozenset[Path]) -> list[Run]:
         return [sacred.read_sacred_run(path)]
     runs: list[Run] = []
     files = sorted(p for p in path.iterdir() if p.is_file())
+    if fmt in ("auto", "sacred") and sacred.lacks_config(path):
+        warnings.warn(
+            f"{path}: an EPyMARL (sacred) run folder without config.json, which names its algorithm, task and "
+            "seed: the run is left out; copy its config.json back beside metrics.json",
+            DroppedInputWarning,
+            stacklevel=3,
+        )
+        files = [p for p in files if p.name not in sacred.RUN_FILES]
     if fmt in ("auto", "sb3", "tensorboard"):
         wanted = [p for p in files if (_is_events(p) if fmt == "tensorboard" else _is_sb3_file(p))]
         if wanted:
@@ -190,13 +230,23 @@ def _read_run_folder(folder: Path, files: list[Path]) -> Run:
             config=dict(ours.get("hyperparameters", {})),
             source=str(folder),
         )
+    # SB3 records no algorithm; its TensorBoard folders (PPO_1) name one, else the folder name is a guess
+    algorithm = sb3.algorithm_from_folder(folder)
+    guessed = []
+    if algorithm is None:
+        algorithm = folder.parent.name or "unknown"
+        guessed.append(f"algorithm {algorithm!r} (the name of the folder above {folder.name})")
+    if task is None:
+        task = folder.parent.name or "unknown"
+        guessed.append(f"task {task!r} (the name of the folder above {folder.name}; no Monitor file names an env_id)")
     return Run(
-        algorithm=folder.parent.name or "unknown",
-        task=task or folder.parent.name or "unknown",
+        algorithm=algorithm,
+        task=task,
         seed=seed_from_path(folder),
         curves=curves,
         episodes=episodes,
         source=str(folder),
+        guessed=tuple(guessed),
     )
 
 

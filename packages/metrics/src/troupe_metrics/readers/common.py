@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import json
 import re
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from troupe_metrics.readers.errors import LogFormatError
+from troupe_metrics.readers.errors import DroppedInputWarning, LogFormatError
 from troupe_metrics.runs import Curve
 
 # native key -> canonical curve name
@@ -34,8 +35,14 @@ def read_json(path: Path) -> Any:
     try:
         return json.loads(text)
     except json.JSONDecodeError as err:
-        hint = "; the file looks truncated" if not text.rstrip().endswith(("}", "]")) else ""
-        raise LogFormatError(path, f"is not valid JSON ({err.msg} at line {err.lineno}{hint})") from None
+        if not text.strip():
+            raise LogFormatError(path, "is empty; a JSON file was expected") from None
+        # cut off mid-write: the parser ran into the end of the text (or of an unterminated string)
+        truncated = err.pos >= len(text.rstrip()) or err.msg.startswith("Unterminated string")
+        hint = "; the file looks truncated (a run still writing it, or a full disk?)" if truncated else ""
+        raise LogFormatError(
+            path, f"is not valid JSON ({err.msg} at line {err.lineno} column {err.colno}{hint})"
+        ) from None
 
 
 def plain_number(value: Any, path: Path, what: str) -> float:
@@ -55,12 +62,24 @@ def plain_number(value: Any, path: Path, what: str) -> float:
         raise LogFormatError(path, f"{what}: {value!r} is not a number") from None
 
 
-def add_curve(curves: dict[str, Curve], name: str, steps, values) -> None:
-    """Add a curve under its native name and, if it has one, its canonical name; NaN points are dropped."""
+def add_curve(curves: dict[str, Curve], name: str, steps, values, source: Path | None = None) -> None:
+    """Add a curve under its native name and, if it has one, its canonical name; NaN points are dropped.
+
+    A canonical curve (return, win rate, training return) logged only as null
+    values is left out with a :class:`DroppedInputWarning` naming ``source``.
+    """
     steps = np.asarray(steps, dtype=np.float64)
     values = np.asarray(values, dtype=np.float64)
     keep = ~(np.isnan(steps) | np.isnan(values))
     if not keep.any():
+        canonical = CANONICAL.get(name.lower(), name if name in CANONICAL.values() else None)
+        if steps.size and canonical and source is not None:
+            warnings.warn(
+                f"{source}: {name!r} holds {steps.size} entries and not one number (all null or NaN), so this run "
+                f"has no {canonical!r} curve from it; did the evaluation fail?",
+                DroppedInputWarning,
+                stacklevel=2,
+            )
         return
     curve = Curve.from_log(steps[keep], values[keep])
     curves[name] = curve

@@ -14,5 +14,9 @@ class LogFormatError(ValueError):
         super().__init__(f"{self.path}: {problem}")
 
 
+class DroppedInputWarning(UserWarning):
+    """A log the readers leave out, or a curve without a single number; the message names the path and why."""
+
+
 class DuplicateRunWarning(UserWarning):
     """Two runs have the same algorithm, task, seed and configuration; :func:`load_runs` keeps one."""

@@ -81,7 +81,7 @@ def _run(path: Path, env: str, task: str, algo: str, seed: str, steps: dict) -> 
     curves: dict[str, Curve] = {}
     episodes: dict[str, EpisodeReturns] = {}
     for metric, (s, v) in series.items():
-        add_curve(curves, metric, s, [x.mean() if x.size else np.nan for x in v])
+        add_curve(curves, metric, s, [x.mean() if x.size else np.nan for x in v], source=Path(f"{path}: {where}"))
         episodes[metric] = EpisodeReturns(np.array(s), tuple(v))
     if not curves and not absolute:
         raise LogFormatError(path, f"{where} is an empty run")

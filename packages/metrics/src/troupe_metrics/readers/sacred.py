@@ -15,11 +15,26 @@ from troupe_metrics.readers.common import add_curve, plain_number, read_json
 from troupe_metrics.readers.errors import LogFormatError
 from troupe_metrics.runs import Curve, Run
 
+# the files sacred's FileStorageObserver writes into a run folder
+RUN_FILES = ("config.json", "metrics.json", "info.json", "run.json", "cout.txt")
+
 
 def is_sacred_run(folder: Path) -> bool:
     return (folder / "config.json").is_file() and (
         (folder / "metrics.json").is_file() or (folder / "info.json").is_file()
     )
+
+
+def lacks_config(folder: Path) -> bool:
+    """A sacred run folder (metrics.json or info.json beside sacred's run.json or cout.txt) without config.json."""
+    logged = (folder / "metrics.json").is_file() or (folder / "info.json").is_file()
+    sacred_files = (folder / "run.json").is_file() or (folder / "cout.txt").is_file()
+    return logged and sacred_files and not (folder / "config.json").is_file() and not _troupe_run(folder)
+
+
+def _troupe_run(folder: Path) -> bool:
+    """troupe-baselines run folders hold a run.json too (with its version), beside SB3-style files."""
+    return (folder / "evaluations.npz").is_file() or (folder / "progress.csv").is_file()
 
 
 def read_sacred_run(folder: Path) -> Run:
@@ -50,7 +65,7 @@ def read_sacred_run(folder: Path) -> Run:
                 )
             steps = [plain_number(s, metrics_path, f"{key} step") for s in entry["steps"]]
             values = [plain_number(v, metrics_path, key) for v in entry["values"]]
-            add_curve(curves, key, steps, values)
+            add_curve(curves, key, steps, values, source=metrics_path)
     else:
         info_path = folder / "info.json"
         info = read_json(info_path)
@@ -65,6 +80,7 @@ def read_sacred_run(folder: Path) -> Run:
                 key,
                 [plain_number(s, info_path, key) for s in steps],
                 [plain_number(v, info_path, key) for v in values],
+                source=info_path,
             )
     if not curves:
         raise LogFormatError(folder, "is an empty run: no metric was logged")

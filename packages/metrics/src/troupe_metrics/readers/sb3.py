@@ -1,8 +1,11 @@
 """Stable-Baselines3 run folders: Monitor CSV, logger progress CSV/JSON, EvalCallback npz.
 
-SB3 files do not name the algorithm, so it comes from the ``algorithm``
-argument or the run folder's parent name; the task from the argument or the
-Monitor header's ``env_id``; the seed from ``seed_<n>`` in the path.
+SB3 files do not name the algorithm, except that its TensorBoard output goes
+to a folder named after the algorithm class (``PPO_1``); otherwise the run
+folder's parent name stands in, and the run lists it in ``Run.guessed``.  The
+task comes from the Monitor header's ``env_id`` (else the parent name, also
+listed), the seed from ``seed_<n>`` in the path; ``load_runs(algorithm=...,
+task=...)`` sets them.
 Curves: ``return`` from ``evaluations.npz`` (with the per-episode returns) or
 ``eval/mean_reward``; ``train_return`` from the Monitor episodes (steps are
 the cumulative episode lengths) or ``rollout/ep_rew_mean``; every other
@@ -14,6 +17,8 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +28,29 @@ from troupe_metrics.readers.errors import LogFormatError
 from troupe_metrics.runs import Curve, EpisodeReturns
 
 STEP_KEY = "time/total_timesteps"
+# SB3 names a TensorBoard run folder ``<algorithm class>_<n>`` (``tb_log_name`` defaults to the class name)
+SB3_ALGORITHMS = (
+    "A2C",
+    "ARS",
+    "CrossQ",
+    "DDPG",
+    "DQN",
+    "MaskablePPO",
+    "PPO",
+    "QRDQN",
+    "RecurrentPPO",
+    "SAC",
+    "TD3",
+    "TQC",
+    "TRPO",
+)
+_TB_FOLDER = re.compile(rf"({'|'.join(SB3_ALGORITHMS)})_\d+")
+
+
+def algorithm_from_folder(folder: Path) -> str | None:
+    """The algorithm SB3 named a TensorBoard run folder after (``PPO_3`` -> ``ppo``), or None."""
+    match = _TB_FOLDER.fullmatch(folder.name)
+    return match.group(1).lower() if match else None
 
 
 def read_monitor(path: Path) -> tuple[dict[str, Curve], dict]:
@@ -95,25 +123,56 @@ def read_progress_json(path: Path) -> dict[str, Curve]:
 
 
 def read_evaluations(path: Path) -> tuple[dict[str, Curve], dict[str, EpisodeReturns]]:
+    """``return`` (and ``ep_length``, and troupe-baselines' ``win_rate``) from an EvalCallback's npz.
+
+    ``results`` and ``ep_lengths`` are ``(evaluations, episodes)``; their
+    per-episode values are kept as :class:`EpisodeReturns`.
+    """
+    if not zipfile.is_zipfile(path):
+        raise LogFormatError(
+            path, "is not an .npz archive (SB3's EvalCallback writes one with timesteps, results and ep_lengths)"
+        )
     try:
         with np.load(path, allow_pickle=False) as data:
-            timesteps, results = data["timesteps"], data["results"]
-            win_rates = data["win_rates"] if "win_rates" in data else None  # troupe-baselines adds these
-    except KeyError as err:
+            held = sorted(data.files)
+            arrays = {key: data[key] for key in ("timesteps", "results", "ep_lengths", "win_rates") if key in held}
+    except (OSError, ValueError, zipfile.BadZipFile) as err:
+        raise LogFormatError(path, f"is a damaged .npz archive ({err})") from None
+    missing = [key for key in ("timesteps", "results") if key not in arrays]
+    if missing:
         raise LogFormatError(
-            path, f"has no {err.args[0]!r} array; SB3's EvalCallback writes timesteps and results"
-        ) from None
-    except (OSError, ValueError) as err:
-        raise LogFormatError(path, f"is not a readable .npz file ({err})") from None
-    results = np.asarray(results, dtype=np.float64)
-    if results.ndim != 2 or results.shape[0] != timesteps.shape[0]:
-        raise LogFormatError(path, f"results must be (evaluations, episodes), got {results.shape}")
+            path,
+            f"has no {' and no '.join(repr(k) for k in missing)} array (it holds {held}); "
+            "SB3's EvalCallback writes timesteps, results and ep_lengths",
+        )
+    timesteps = _numbers(arrays["timesteps"], path, "timesteps").reshape(-1)
     curves: dict[str, Curve] = {}
-    add_curve(curves, "return", timesteps, results.mean(axis=1))
+    episodes: dict[str, EpisodeReturns] = {}
+    for key, name in (("results", "return"), ("ep_lengths", "ep_length")):
+        if key not in arrays:
+            continue
+        per_episode = _numbers(arrays[key], path, key)
+        if per_episode.ndim == 1:
+            per_episode = per_episode[:, None]
+        if per_episode.ndim != 2 or per_episode.shape[0] != timesteps.size:
+            raise LogFormatError(
+                path,
+                f"timesteps has {timesteps.size} entries but {key} has shape {arrays[key].shape}; "
+                f"{key} needs one row per evaluation (evaluations x episodes)",
+            )
+        add_curve(curves, name, timesteps, per_episode.mean(axis=1), source=path)
+        episodes[name] = EpisodeReturns(timesteps, tuple(per_episode))
+    win_rates = arrays.get("win_rates")  # troupe-baselines adds these
     if win_rates is not None and win_rates.shape == timesteps.shape:
-        add_curve(curves, "win_rate", timesteps, win_rates)
-    episodes = {"return": EpisodeReturns(timesteps, tuple(results))}
+        add_curve(curves, "win_rate", timesteps, _numbers(win_rates, path, "win_rates"), source=path)
     return curves, episodes
+
+
+def _numbers(array: np.ndarray, path: Path, key: str) -> np.ndarray:
+    try:
+        return np.asarray(array, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise LogFormatError(path, f"the {key!r} array holds {array.dtype} values, not numbers") from None
 
 
 def _cell(text: str, path: Path, line: int, column: str) -> float:

@@ -30,7 +30,14 @@ def read_table(path: Path) -> list[Run]:
             raise LogFormatError(path, "is empty") from None
         names = [h.strip().lower() for h in header]
         col, step_col = _columns(path, names)
-        long = "metric" in names and "value" in names
+        long = "metric" in names or "value" in names
+        if long and not ("metric" in names and "value" in names):
+            has, lacks = ("metric", "value") if "metric" in names else ("value", "metric")
+            raise LogFormatError(
+                path,
+                f"has a {has!r} column but no {lacks!r} column; a long CSV needs both (one row per point: "
+                f"algorithm, task, seed, step, metric, value), a wide one neither (a column per metric)",
+            )
         metric_cols = [] if long else [i for i, n in enumerate(names) if i not in col.values()]
         if not long and not metric_cols:
             raise LogFormatError(
@@ -70,7 +77,7 @@ def read_table(path: Path) -> list[Run]:
     for (algo, task, seed, config), series in points.items():
         curves: dict[str, Curve] = {}
         for metric, (s, v) in series.items():
-            add_curve(curves, metric, s, v)
+            add_curve(curves, metric, s, v, source=path)
         seed_value: int | str = int(seed) if seed.strip().lstrip("-").isdigit() else seed
         runs.append(
             Run(
