@@ -8,9 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from event_files import write_events
 
 from troupe_metrics import Curve, DroppedInputWarning, LogFormatError, Run, load_runs
-from troupe_metrics.readers.tensorboard import read_events, write_events
+from troupe_metrics.readers.tensorboard import read_events
 from troupe_metrics.writers import write_csv, write_marl_eval
 
 LOGS = Path(__file__).parent / "data" / "logs"
@@ -376,3 +377,14 @@ def test_a_long_csv_without_its_value_column_says_so(tmp_path):
     path.write_text("algorithm,task,seed,step,metric\nqmix,3m,0,10,return\n")
     with pytest.raises(LogFormatError, match="has a 'metric' column but no 'value' column; a long CSV needs both"):
         load_runs(path)
+
+
+def test_the_package_docstring_example_runs():
+    import troupe_metrics
+
+    example = [line[4:] for line in troupe_metrics.__doc__.splitlines() if line.startswith(">>> ")]
+    logs = str(LOGS / "epymarl")
+    namespace: dict = {}
+    for line in example:
+        exec(line.replace('"results/sacred"', repr(logs)), namespace)  # the example, on the test logs
+    assert namespace["table"] and all(len(key) == 2 for key in namespace["table"])

@@ -5,6 +5,7 @@
 >>> table = max_returns(runs)                   # {(task, algorithm): Estimate(mean, std, ...)}
 """
 
+from troupe_metrics.paper import average_returns, max_returns, normalised_returns, win_rates
 from troupe_metrics.readers import FORMATS, DroppedInputWarning, DuplicateRunWarning, LogFormatError, load_runs
 from troupe_metrics.runs import Curve, EpisodeReturns, Run, RunSet
 
@@ -20,5 +21,9 @@ __all__ = [
     "Run",
     "RunSet",
     "__version__",
+    "average_returns",
     "load_runs",
+    "max_returns",
+    "normalised_returns",
+    "win_rates",
 ]
