@@ -5,8 +5,9 @@ writes ``packages/envs/tests/data/mpe_golden.npz``.  For each scenario and
 seed it plays random actions for a few steps and stores, at every state, the
 entities' positions and velocities, the agents' communication, the goal
 landmark, mpe2's observation of every agent and mpe2's per-agent reward
-terms.  mpe2 integrates physics in another order than the original MPE, so
-only the state -> observation and state -> reward maps are compared.
+terms.  ``rules="mpe2"`` replays these episodes step for step; the original
+rules (the default) integrate in another order, so for them only the state ->
+observation and state -> reward maps are compared (``tests/test_mpe_rules.py``).
 
     .venv-bench/bin/python tools/make_mpe_golden.py
 """

@@ -97,7 +97,7 @@ def main(argv: list[str] | None = None) -> None:
             "hyperparameters": HYPERPARAMETERS,
             "train_seconds": round(wall),
         }
-        path = write_policy(args.out / f"{task}.npz", layers, info)
+        path = write_policy(args.out / f"{task}_troupe.npz", layers, info)
         policy = PretrainedPolicy(path)
         info["scores"] = {
             "pretrained": team_returns(env_id, policy, agent),

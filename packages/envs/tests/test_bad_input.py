@@ -100,7 +100,7 @@ def test_stepping_after_the_end_asks_for_a_reset():
 # --------------------------------------------------------------- parameters
 def test_every_boolean_parameter_is_covered():
     names = {name for _, name in BOOL_PARAMETERS}
-    assert {"force_coop", "shared_reward", "reward_only_positive", "normalize_reward", "grid_observation"} <= names
+    assert {"force_coop", "reward_only_positive", "normalize_reward", "grid_observation"} <= names
     assert {"continuous_actions", "state_last_action", "normalised_coordinates"} <= names
 
 

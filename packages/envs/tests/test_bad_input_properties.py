@@ -206,8 +206,9 @@ PARAMETERS = {
         "max_cycles": positive(10),
         "continuous_actions": maybe(st.booleans()),
         "n_agents": positive(5),
-        "shared_reward": maybe(st.booleans()),
+        "shared_reward": maybe(st.sampled_from([None, True, False])),
         "opponent_policy": maybe(st.sampled_from([None, {}, {"agent_0": lambda o: 0}, {"agent_0": lambda o: "x"}])),
+        "rules": maybe(st.sampled_from(["original", "mpe2"])),
     },
     "mpe/predator-prey-v0": {
         "max_cycles": positive(10),
@@ -221,6 +222,8 @@ PARAMETERS = {
         "max_cycles": positive(10),
         "continuous_actions": maybe(st.booleans()),
         "n_good": positive(3),
+        "opponent": maybe(st.sampled_from(["paper", "troupe"])),
+        "rules": maybe(st.sampled_from(["original", "mpe2"])),
     },
     "smaclite/3m-v0": {
         "map_name": maybe(st.sampled_from(["3m", "2s3z", "MMM2", "4m", "missing.json", ""])),

@@ -1,8 +1,6 @@
 """The Multi-Agent Particle Environments: physics, formulas, actions, opponents, API."""
 
-import json
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,13 +13,6 @@ from troupe_envs.mpe.speaker_listener import LANDMARK_COLORS
 
 MPE_TASKS = troupe_envs.tasks("mpe")
 MODULES = [mpe_speaker_listener_v0, mpe_spread_v0, mpe_adversary_v0, mpe_predator_prey_v0]
-GOLDEN = np.load(Path(__file__).parent / "data" / "mpe_golden.npz")
-TASK_OF = {
-    "speaker_listener": "mpe/speaker-listener-v0",
-    "spread": "mpe/spread-v0",
-    "adversary": "mpe/adversary-v0",
-    "predator_prey": "mpe/predator-prey-v0",
-}
 
 
 def all_observations(env):
@@ -68,33 +59,6 @@ def test_spaces_match_the_anchors(task_id, sizes, n_actions):
         assert env.action_space(agent).n == (n_actions or {}).get(agent, 5)
     assert env.state_space.shape == (sum(sizes.values()),)
     assert env.max_cycles == 25
-
-
-# --------------------------------------------------- formulas vs mpe2's
-@pytest.mark.parametrize("scenario", list(TASK_OF))
-def test_observations_and_rewards_equal_mpe2_at_recorded_states(scenario):
-    """mpe2 kept the original's observation layouts and (except spread's split) its rewards."""
-    env = troupe_envs.make(TASK_OF[scenario])
-    env.reset(seed=0)
-    count = json.loads(str(GOLDEN["meta"]))[scenario]
-    n = env.scenario.n_agents
-    for k in range(count):
-        goal = int(GOLDEN[f"{scenario}/goal"][k])
-        env.set_world_state(
-            GOLDEN[f"{scenario}/pos"][k],
-            GOLDEN[f"{scenario}/vel"][k],
-            GOLDEN[f"{scenario}/comm"][k],
-            goal=None if goal < 0 else goal,
-        )
-        np.testing.assert_array_equal(np.concatenate(all_observations(env)), GOLDEN[f"{scenario}/obs"][k])
-        terms = GOLDEN[f"{scenario}/reward_terms"][k]
-        if scenario == "spread":
-            # the original: the shared cover term plus collisions counted with the agent itself
-            expected = terms[:, 0] + terms[:, 1] - 1.0
-        else:
-            expected = terms[:, 0]
-        np.testing.assert_allclose(env.scenario.rewards(env.world), expected, rtol=1e-12, atol=1e-12)
-        assert len(expected) == n
 
 
 # ---------------------------------------------------------------- physics

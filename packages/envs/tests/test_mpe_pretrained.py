@@ -22,6 +22,7 @@ def test_forward_pass_by_hand(tmp_path):
         PretrainedPolicy(tmp_path / "missing.npz")
 
 
+@pytest.mark.parametrize("source", ["paper", "troupe"])
 @pytest.mark.parametrize(
     "task, opponent, learners",
     [
@@ -29,10 +30,10 @@ def test_forward_pass_by_hand(tmp_path):
         ("mpe/predator-prey-pt-v0", "agent_0", ["adversary_0", "adversary_1", "adversary_2"]),
     ],
 )
-def test_pretrained_tasks_hand_the_opponent_to_the_shipped_policy(task, opponent, learners):
-    env = troupe_envs.make(task)
+def test_pretrained_tasks_hand_the_opponent_to_the_shipped_policy(task, opponent, learners, source):
+    env = troupe_envs.make(task, opponent=source)
     assert env.possible_agents == learners and "paper" in troupe_envs.spec(task).tags
-    policy = load("adversary" if "adversary" in task else "predator_prey")
+    policy = load("adversary" if "adversary" in task else "predator_prey", source)
     assert policy.info["agent"] == opponent and policy.info["task"] == task.replace("-pt", "")
     # the same episode as the plain task with the opponent's actions taken from the stored actor
     plain = troupe_envs.make(task.replace("-pt", ""))
@@ -48,8 +49,15 @@ def test_pretrained_tasks_hand_the_opponent_to_the_shipped_policy(task, opponent
             assert rewards[a] == full_rewards[a]
 
 
-def test_shipped_opponents_play_better_than_random():
+def test_our_opponents_play_better_than_random():
     for name in ("adversary", "predator_prey"):
-        scores = load(name).info["scores"]
+        scores = load(name, "troupe").info["scores"]
         assert scores["pretrained"]["opponent"] > scores["random"]["opponent"] + 1.0, (name, scores)
-        assert load(name).info["episodes"] == 25_000
+        assert load(name, "troupe").info["episodes"] == 25_000
+
+
+def test_load_names_the_opponents():
+    with pytest.raises(ValueError, match=r"opponent must be one of \('paper', 'troupe'\), got 'mine'"):
+        load("adversary", "mine")
+    with pytest.raises(FileNotFoundError, match="convert_epymarl_opponents"):
+        load("spread")

@@ -95,11 +95,11 @@ def test_an_unknown_rware_id_names_the_base_tasks_and_the_variant_pattern():
 def test_an_unknown_family_lists_the_families():
     message = unknown("lfb/8x8-2p-3f-v0")
     assert "Did you mean 'lbf/8x8-2p-3f-v0'" in message
-    assert "There is no family 'lfb': the families are lbf, mpe, rware, smaclite" in message
+    assert "There is no family 'lfb': the families are lbf, matrix, mpe, rware, smaclite" in message
     assert "lbf/10x10" not in message
     message = unknown("spread")
     assert "Did you mean 'mpe/spread-v0'?" in message
-    assert "Ids look like 'family/name-v0'; the families are lbf, mpe, rware, smaclite" in message
+    assert "Ids look like 'family/name-v0'; the families are lbf, matrix, mpe, rware, smaclite" in message
 
 
 def test_unknown_parameter_lists_the_parameters():
@@ -133,6 +133,7 @@ def test_pettingzoo_style_constructors():
 
 FAMILY_MODULES = {
     troupe_envs.lbf_v0: troupe_envs.lbf.LBFConfig,
+    troupe_envs.matrix_v0: troupe_envs.matrix.MatrixConfig,
     troupe_envs.rware_v0: troupe_envs.rware.RWAREConfig,
     troupe_envs.smaclite_v0: troupe_envs.smaclite.SMACliteConfig,
     troupe_envs.mpe_spread_v0: troupe_envs.mpe.SCENARIOS["spread"].config_class,

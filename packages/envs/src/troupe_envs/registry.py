@@ -1,4 +1,4 @@
-"""The task registry: ``make(task_id, **overrides)``, ``tasks()``, ``register()``.
+"""The task registry: ``make(task_id, **overrides)``, ``make_vec(task_id, num_envs)``, ``tasks()``, ``register()``.
 
 Every task is also registered in PettingZoo's own registry under the same id,
 so ``pettingzoo.make("parallel", "lbf/8x8-2p-3f-v0")`` works after
@@ -15,9 +15,11 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
+import numpy as np
 from pettingzoo import AECEnv, ParallelEnv
 
 from troupe_envs._utils.family import Family, to_aec
+from troupe_envs._utils.vector import TroupeVectorEnv
 
 
 class UnknownTaskError(KeyError):
@@ -52,6 +54,33 @@ class TaskSpec:
             overrides = self.entry_point.canonical(overrides)
         params = {**self.kwargs, **overrides}
         return self.entry_point(render_mode=render_mode, task_id=self.id, **params)
+
+    @property
+    def vectorised(self) -> bool:
+        """Whether :func:`make_vec` builds this task (its family's rules run over a batch of copies)."""
+        return isinstance(self.entry_point, Family) and self.entry_point.vector is not None
+
+    def make_vec(self, num_envs: int, seed: int | None = None, render_mode: str | None = None, **overrides: Any):
+        """``num_envs`` copies of the task as one vector env (see :func:`make_vec`)."""
+        if not self.vectorised:
+            families = sorted({t.family for t in _REGISTRY.values() if t.vectorised})
+            example = next(t.id for t in _REGISTRY.values() if t.vectorised)
+            raise NotImplementedError(
+                f"make_vec: {self.id!r} has no vector env: the {self.family} family is not vectorised yet. "
+                f"Vectorised families: {', '.join(families)} (e.g. make_vec({example!r}, num_envs=16)); "
+                f"make({self.id!r}) builds the single env."
+            )
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer):
+            raise TypeError(f"make_vec: num_envs must be an int >= 1, got {num_envs!r}")
+        if num_envs < 1:
+            raise ValueError(f"make_vec: num_envs must be an int >= 1, got {num_envs}")
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int | np.integer)):
+            raise TypeError(f"make_vec: seed must be an int or None, got {seed!r}")
+        family: Family = self.entry_point  # type: ignore[assignment]
+        params = {**self.kwargs, **family.canonical(overrides)}
+        return family.vector_env(
+            int(num_envs), render_mode=render_mode, task_id=self.id, seed=None if seed is None else int(seed), **params
+        )
 
 
 _REGISTRY: dict[str, TaskSpec] = {}
@@ -127,6 +156,20 @@ def make(task_id: str, render_mode: str | None = None, **overrides: Any) -> Para
     ``make("lbf/8x8-2p-3f-v0", sight=2, max_cycles=100)``.
     """
     return spec(task_id).make(render_mode=render_mode, **overrides)
+
+
+def make_vec(
+    task_id: str, num_envs: int, *, seed: int | None = None, render_mode: str | None = None, **overrides: Any
+) -> TroupeVectorEnv:
+    """``num_envs`` copies of the registered task ``task_id`` stepped together, as arrays.
+
+    Observations ``[num_envs, n_agents, ...]``, actions ``[num_envs, n_agents]``,
+    auto-reset in Gymnasium's "same-step" mode (see :class:`~troupe_envs._utils.vector.TroupeVectorEnv`).
+    With ``seed``, copy ``i`` plays the episodes of the single env reset with
+    ``seed + i``.  ``overrides`` replace the task's parameters, as in :func:`make`.
+    A family that is not vectorised yet raises ``NotImplementedError`` naming those that are.
+    """
+    return spec(task_id).make_vec(num_envs, seed=seed, render_mode=render_mode, **overrides)
 
 
 def make_aec(task_id: str, render_mode: str | None = None, **overrides: Any) -> AECEnv:

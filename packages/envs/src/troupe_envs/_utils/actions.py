@@ -1,4 +1,5 @@
-"""Checking a joint action dict against the live agents and their action spaces (every family's ``step``)."""
+"""Checking actions: a joint action dict against the live agents and their spaces (every single env's
+``step``), and an action array against the copies and agents of a vector env."""
 
 from __future__ import annotations
 
@@ -156,3 +157,40 @@ class _BoxCheck:
             if self.low <= array.min() and array.max() <= self.high:
                 return array
         raise _rejected(agent, value, self.name, self.wanted)
+
+
+class BatchActionChecker:
+    """Checks a vector env's actions: an int array ``[num_envs, n_agents]``, agent ``j``'s in ``Discrete(n[j])``.
+
+    A bad array raises ``ValueError`` saying what shape and values are
+    wanted; a value outside its agent's space names the copy and the agent.
+    """
+
+    def __init__(self, action_spaces: Mapping[str, spaces.Space], num_envs: int) -> None:
+        for agent, space in action_spaces.items():
+            if not isinstance(space, spaces.Discrete) or int(space.start) != 0:
+                raise TypeError(f"BatchActionChecker checks Discrete spaces that start at 0, not {space} ({agent!r})")
+        self.agents = list(action_spaces)
+        self.sizes = np.array([int(s.n) for s in action_spaces.values()], dtype=np.int64)
+        self.shape = (num_envs, len(self.agents))
+
+    def __call__(self, actions: Any) -> np.ndarray:
+        """``actions`` as an int64 array (a view where possible), after checking it."""
+        array = _as_array(actions, "biufcUSO")
+        if array is None or array.dtype.kind not in "iu":
+            got = f"{array.dtype} values" if array is not None else f"a {type(actions).__name__} that is no array"
+            raise ValueError(f"actions must be ints, one per agent of each copy (shape {self.shape}); got {got}")
+        if array.shape != self.shape:
+            raise ValueError(
+                f"actions must have shape (num_envs, n_agents) = {self.shape}, one int per agent of each copy; "
+                f"got shape {array.shape}"
+            )
+        bad = (array < 0) | (array >= self.sizes)
+        if bad.any():
+            env, j = (int(i) for i in np.argwhere(bad)[0])
+            n = int(self.sizes[j])
+            raise ValueError(
+                f"action {array[env, j]} for agent {self.agents[j]!r} in env {env} is not in Discrete({n}): "
+                f"give an int in 0..{n - 1}"
+            )
+        return array.astype(np.int64, copy=False)

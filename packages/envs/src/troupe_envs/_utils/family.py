@@ -44,15 +44,22 @@ class Family(Generic[C, E]):
     ``build(config, render_mode=..., task_id=...)`` makes the env from a
     checked config (the env class itself, for most families).  ``aliases``
     maps other names of parameters (the original packages') to ours, on top
-    of :data:`TIME_LIMIT_ALIASES`.
+    of :data:`TIME_LIMIT_ALIASES`.  ``vector(config, num_envs, render_mode=...,
+    task_id=..., seed=...)`` makes the family's vector env, for the families
+    whose rules run over a batch of copies (None for the others).
     """
 
     def __init__(
-        self, config_class: type[C], build: Callable[..., E], aliases: Mapping[str, str] | None = None
+        self,
+        config_class: type[C],
+        build: Callable[..., E],
+        aliases: Mapping[str, str] | None = None,
+        vector: Callable[..., Any] | None = None,
     ) -> None:
         self.config_class = config_class
         self.build = build
         self.aliases = {**TIME_LIMIT_ALIASES, **(aliases or {})}
+        self.vector = vector
 
     def parallel_env(self, render_mode: str | None = None, task_id: str | None = None, **params: Any) -> E:
         """A ``ParallelEnv`` of this family; ``params`` are the fields of its config (:meth:`parameter_names`)."""
@@ -64,6 +71,20 @@ class Family(Generic[C, E]):
 
     #: PettingZoo's ``env()``: the AEC env, which the conversion already wraps
     env = raw_env
+
+    def vector_env(
+        self,
+        num_envs: int,
+        render_mode: str | None = None,
+        task_id: str | None = None,
+        seed: int | None = None,
+        **params: Any,
+    ) -> Any:
+        """``num_envs`` copies as one vector env (:func:`troupe_envs.make_vec`); ``NotImplementedError`` if the
+        family has none."""
+        if self.vector is None:
+            raise NotImplementedError(f"the {self.config_class.label} family has no vector env")
+        return self.vector(self.config(params), num_envs, render_mode=render_mode, task_id=task_id, seed=seed)
 
     __call__ = parallel_env
 

@@ -1,255 +1,325 @@
-"""The rules of Level-Based Foraging: spawning, movement, loading, rewards.
+"""The rules of Level-Based Foraging over a batch of copies: movement, loading, rewards, the end.
 
-State lives in small flat Python lists (player rows/cols/levels and a flat
-food field): with a handful of agents and food items, scalar Python beats
-numpy's per-call overhead.  The random draws replay the original
-``lbforaging`` v3 game call for call, so the same seed gives the same start.
+Every array has the copies on its first axis; each rule is a handful of
+numpy operations over the whole batch (loops run only over the few agents,
+where the original resolves load groups one agent after another).  The
+single env is the batch of one copy (:class:`~troupe_envs.lbf.env.LBFEnv`),
+the vector env the same rules with many (:class:`~troupe_envs.lbf.env.LBFVectorEnv`).
+
+Positions are flat cell indices ``row * cols + col``; ``field`` holds each
+copy's food levels per cell plus one last cell, "nowhere", that is always
+empty and pads the food slots.  What depends only on the food (the legal
+actions at every cell, the food's rows in the observations and the state)
+is recomputed when food appears or goes, not every step.
 """
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Sequence
+from typing import Any
 
+import numpy as np
+from gymnasium import spaces
+
+from troupe_envs._utils.batched import ALL, BatchedGame, Envs
+from troupe_envs.lbf import observations
 from troupe_envs.lbf.config import LBFConfig
+from troupe_envs.lbf.spawn import Spawner
 
 NONE, NORTH, SOUTH, WEST, EAST, LOAD = range(6)
 ACTION_NAMES = ("NONE", "NORTH", "SOUTH", "WEST", "EAST", "LOAD")
-_SPAWN_ATTEMPTS = 1000
+_MOVE_BITS = np.array([1 << NORTH, 1 << SOUTH, 1 << WEST, 1 << EAST], np.int64)
+# indexed by 6 * (the legal-action bits of an agent) + its action: does it load, which way it moves
+_LEGAL = np.array([(bits >> a) & 1 for bits in range(64) for a in range(6)], bool)
+_LOADS = _LEGAL & (np.arange(6 * 64) % 6 == LOAD)
+_MOVES = np.array([NONE, NORTH, SOUTH, WEST, EAST, NONE] * 64) * _LEGAL  # NONE where illegal
+# what food marks on the cells north, south, west and east of it: the way onto it is blocked, LOAD allowed
+_MARKS = np.array([1 << SOUTH, 1 << NORTH, 1 << EAST, 1 << WEST], np.int64) | (1 << LOAD)
 
 
-class ForagingGame:
-    """One LBF game: ``reset(rng)`` spawns, ``step(actions)`` applies the rules."""
+class ForagingGame(BatchedGame):
+    """``num_envs`` LBF games: ``reset(envs, rngs)`` spawns, ``step(actions)`` applies the rules."""
 
-    def __init__(self, config: LBFConfig) -> None:
+    def __init__(self, config: LBFConfig, num_envs: int = 1) -> None:
+        super().__init__(num_envs)
         self.config = config
-        self.rows, self.cols = config.shape
-        self.n = config.players
-        self._pmin, self._pmax = config.player_level_bounds
-        self._fmin, self._fmax = config.food_level_bounds
-        self.pos_r: list[int] = [0] * self.n
-        self.pos_c: list[int] = [0] * self.n
-        self.levels: list[int] = [0] * self.n
-        self.field: list[int] = [0] * (self.rows * self.cols)
-        self.food_cells: list[int] = []  # alive food, flat index, row-major order
-        self.spawned_cells: tuple[int, ...] = ()  # every food of this episode, row-major
-        self.food_spawned = 0
-        self.current_step = 0
-        self.valid: list[int] = [1] * self.n  # bit a set <=> action a is legal now
-        self._block_offsets = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)] + [(-2, 0), (2, 0), (0, -2), (0, 2)]
+        self.rows, self.cols = rows, cols = config.shape
+        self.n = n = config.players
+        self.cells = cells = rows * cols
+        self.max_cycles = config.max_cycles
+        self.agents = tuple(f"agent_{i}" for i in range(n))
+        self.observation_space = observations.observation_space(config)
+        self.action_space = spaces.Discrete(6)
+        self.state_space = observations.state_space(config)
+        self._spawn = Spawner(config)
+        self._observe = observations.Observer(config)
+        r, c = np.divmod(np.arange(cells), cols)
+        #: each cell's neighbours north, south, west and east ("nowhere" off the field, and around "nowhere")
+        self.neighbours = np.stack(
+            [
+                np.where(r > 0, np.arange(cells) - cols, cells),
+                np.where(r < rows - 1, np.arange(cells) + cols, cells),
+                np.where(c > 0, np.arange(cells) - 1, cells),
+                np.where(c < cols - 1, np.arange(cells) + 1, cells),
+            ],
+            axis=1,
+        )
+        self._on_field = 1 | (self.neighbours < cells) @ _MOVE_BITS
+        self.neighbours = np.concatenate([self.neighbours, np.full((1, 4), cells)])  # NONE and the moves that stay on the field
+        self._step_of = np.array([0, -cols, cols, -1, 1, 0], np.int64)[_MOVES]  # the cell offset of a move
+        self._rc = np.concatenate([np.stack([r, c], axis=1), [[-1, -1]]]).astype(np.float32)  # "nowhere": (-1, -1)
+        self._cell_offset = np.arange(num_envs)[:, None] * cells
+        slots = config.max_num_food
+        # the state of every copy
+        self.pos = np.zeros((num_envs, n), np.int64)
+        self.levels = np.zeros((num_envs, n), np.int64)
+        self.field = np.zeros((num_envs, cells + 1), np.int64)
+        self.food = np.full((num_envs, slots), cells, np.int64)  # this episode's food, sorted
+        self.food_spawned = np.zeros(num_envs, np.int64)  # the sum of its levels: the reward's normaliser
+        self.food_left = np.zeros(num_envs, np.int64)
+        #: every food slot's (row, col, level) ((-1, -1, 0) once gone), then every agent's: the global state
+        self.entities = np.zeros((num_envs, slots + n, 3), np.float32)
+        #: 6 * the legal-action bits (bit a: action a is legal) at each cell, and of each agent now
+        self.cell_legal = np.zeros((num_envs, cells), np.int64)
+        self.legal = np.zeros((num_envs, n), np.int64)
+        self.view_order = self._observe.view_order(num_envs)  # full sight: each observer's order of the entities
 
-    # ------------------------------------------------------------------ reset
-    def reset(self, rng: np.random.Generator) -> None:
-        self.field = [0] * (self.rows * self.cols)
-        self._spawn_players(rng)
-        self._spawn_food(rng)
-        self.current_step = 0
-        self._update_valid()
-
-    def _spawn_players(self, rng: np.random.Generator) -> None:
-        perm = rng.permutation(self.n).tolist()
-        pmin = [self._pmin[k] for k in perm]
-        pmax = [self._pmax[k] for k in perm]
-        occupied: set[tuple[int, int]] = set()
-        for i in range(self.n):
-            for _ in range(_SPAWN_ATTEMPTS):
-                r = int(rng.integers(0, self.rows))
-                c = int(rng.integers(0, self.cols))
-                if (r, c) not in occupied:
-                    occupied.add((r, c))
-                    self.pos_r[i], self.pos_c[i] = r, c
-                    self.levels[i] = int(rng.integers(pmin[i], pmax[i] + 1))
-                    break
-            else:  # pragma: no cover - config validation leaves room for every player
-                raise RuntimeError("could not place every player; use a larger field")
-
-    def _spawn_food(self, rng: np.random.Generator) -> None:
-        count = self.config.max_num_food
-        fmax = (sum(sorted(self.levels)[:3]),) * count if self._fmax is None else self._fmax
-        fmin = fmax if self.config.force_coop else self._fmin
-        perm = rng.permutation(count).tolist()
-        fmin = [fmin[k] for k in perm]
-        fmax = [fmax[k] for k in perm]
-        rows, cols, field = self.rows, self.cols, self.field
-        # A cell is blocked when food lies in its 3x3 block or two cells away on
-        # its row or column; the relation is symmetric, so each new food
-        # blocks that pattern around itself.
-        blocked = [False] * (rows * cols)
-        for r, c in zip(self.pos_r, self.pos_c, strict=True):
-            blocked[r * cols + c] = True
-        cells = []
-        attempts = 0
-        while len(cells) < count and attempts < _SPAWN_ATTEMPTS:
-            attempts += 1
-            r = int(rng.integers(1, rows - 1))
-            c = int(rng.integers(1, cols - 1))
-            cell = r * cols + c
-            if blocked[cell]:
-                continue
-            lo, hi = fmin[len(cells)], fmax[len(cells)]
-            field[cell] = lo if lo == hi else int(rng.integers(lo, hi + 1))
-            cells.append(cell)
-            for rr, cc in self._block_offsets:
-                rr += r
-                cc += c
-                if 0 <= rr < rows and 0 <= cc < cols:
-                    blocked[rr * cols + cc] = True
-        cells.sort()
-        self.food_cells = cells
-        self.spawned_cells = tuple(cells)
-        self.food_spawned = sum(field[cell] for cell in cells)
+    # ----------------------------------------------------------------- reset
+    def reset(self, envs: np.ndarray, rngs: Sequence[np.random.Generator]) -> None:
+        if not len(envs):
+            return
+        spawns = [self._spawn(rng) for rng in rngs]
+        pad, slots = self.cells, self.config.max_num_food
+        self.pos[envs] = [s.cells for s in spawns]
+        self.levels[envs] = [s.levels for s in spawns]
+        self.food[envs] = [s.food_cells + [pad] * (slots - len(s.food_cells)) for s in spawns]
+        field = np.zeros((len(envs), self.cells + 1), np.int64)
+        rows = [k for k, s in enumerate(spawns) for _ in s.food_cells]
+        field[rows, [cell for s in spawns for cell in s.food_cells]] = [lv for s in spawns for lv in s.food_levels]
+        self.field[envs] = field
+        self.food_spawned[envs] = [sum(s.food_levels) for s in spawns]
+        self.steps[envs] = 0
+        self._placed(envs)
 
     def set_state(
         self,
+        index: int,
         players: list[tuple[int, int, int]],
         food: dict[tuple[int, int], int],
         current_step: int = 0,
         food_spawned: int | None = None,
     ) -> None:
-        """Place every player as ``(row, col, level)`` and the food as ``{(row, col): level}``.
+        """Place copy ``index``'s players as ``(row, col, level)`` and its food as ``{(row, col): level}``.
 
         For tests, curricula and hand-made scenarios.  ``food_spawned`` (the
         normaliser of the rewards) defaults to the sum of the given food levels.
         """
         if len(players) != self.n:
             raise ValueError(f"expected {self.n} players as (row, col, level), got {len(players)}")
-        cells = []
-        field = [0] * (self.rows * self.cols)
+        if len(food) > self.config.max_num_food:
+            raise ValueError(f"at most max_num_food={self.config.max_num_food} food items, got {len(food)}")
+        field = np.zeros(self.cells + 1, np.int64)
         for (r, c), level in food.items():
             self._check_cell(r, c, "food")
             if level < 1:
                 raise ValueError(f"food level at {(r, c)} must be >= 1, got {level}")
-            field[r * self.cols + c] = int(level)
-            cells.append(r * self.cols + c)
+            field[r * self.cols + c] = level
         for i, (r, c, level) in enumerate(players):
             self._check_cell(r, c, f"player {i}")
             if field[r * self.cols + c]:
                 raise ValueError(f"player {i} at {(r, c)} stands on food; players and food need separate cells")
             if level < 1:
                 raise ValueError(f"player {i} level must be >= 1, got {level}")
-            self.pos_r[i], self.pos_c[i], self.levels[i] = int(r), int(c), int(level)
-        cells.sort()
-        self.field = field
-        self.food_cells = cells
-        self.spawned_cells = tuple(cells)
-        self.food_spawned = sum(food.values()) if food_spawned is None else food_spawned
-        self.current_step = current_step
-        self._update_valid()
+        cells = sorted(r * self.cols + c for r, c in food)
+        self.pos[index] = [r * self.cols + c for r, c, _ in players]
+        self.levels[index] = [level for _, _, level in players]
+        self.field[index] = field
+        self.food[index] = cells + [self.cells] * (self.config.max_num_food - len(cells))
+        self.food_spawned[index] = sum(food.values()) if food_spawned is None else food_spawned
+        self.steps[index] = current_step
+        self._placed(np.array([index]))
+
+    @property
+    def agent_rows(self) -> np.ndarray:
+        """The agents' part of :attr:`entities` (a view)."""
+        return self.entities[:, self.config.max_num_food :]
 
     def _check_cell(self, r: int, c: int, what: str) -> None:
         if not (0 <= r < self.rows and 0 <= c < self.cols):
             raise ValueError(f"{what} at {(r, c)} is off the {self.rows}x{self.cols} field")
 
-    # ------------------------------------------------------------------- step
-    def step(self, actions: list[int]) -> list[float]:
-        """Apply one joint action (ints in 0..5) and return each player's reward.
+    def _placed(self, envs: np.ndarray) -> None:
+        """After copies ``envs`` got new players and food: their rows, and what follows from the food."""
+        self.agent_rows[envs, :, :2] = self._rc[self.pos[envs]]
+        self.agent_rows[envs, :, 2] = self.levels[envs]
+        self._food_changed(envs)
+
+    def _food_changed(self, envs: np.ndarray) -> None:
+        """Recompute what follows from the food of copies ``envs``: legal actions, food rows, food left."""
+        cells, n_food = self.cells, self.config.max_num_food
+        slots = self.food[envs]
+        level = self.field[envs[:, None], slots]
+        alive = level > 0
+        self.food_left[envs] = alive.sum(axis=1)
+        there = np.where(alive, slots, cells)  # gone food is "nowhere"
+        self.entities[envs, :n_food, :2] = self._rc[there]
+        self.entities[envs, :n_food, 2] = level
+        if self.view_order is not None:
+            self.view_order[envs, :, : 3 * n_food] = self._observe.food_order(envs, alive)
+        # next to food an agent may load and may not step onto it
+        marks = np.zeros((len(envs), cells + 1), np.int64)
+        np.bitwise_or.at(marks, (np.arange(len(envs))[:, None, None], self.neighbours[there]), _MARKS)
+        marks = marks[:, :cells]
+        self.cell_legal[envs] = 6 * ((self._on_field & ~marks) | (marks & (1 << LOAD)))
+        self.legal[envs] = self.cell_legal[envs[:, None], self.pos[envs]]
+
+    # ------------------------------------------------------------------ step
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Apply one joint action per copy (ints in 0..5).
 
         Actions the rules forbid this step (moving off the grid or onto food,
         loading with no adjacent food) become NONE, judged on the state
-        before anyone moves.
+        before anyone moves.  A cell claimed by two or more agents (staying
+        ones claim their own) stops all of them; everyone else moves at once.
         """
-        self.current_step += 1
-        cols = self.cols
-        pos_r, pos_c, valid = self.pos_r, self.pos_c, self.valid
-        n = self.n
-        targets = [0] * n
-        claims: dict[int, int] = {}
-        loaders = []
-        for i in range(n):
-            a = actions[i]
-            if not (valid[i] >> a) & 1:
-                a = NONE
-            cell = pos_r[i] * cols + pos_c[i]
-            if a == NORTH:
-                cell -= cols
-            elif a == SOUTH:
-                cell += cols
-            elif a == WEST:
-                cell -= 1
-            elif a == EAST:
-                cell += 1
-            elif a == LOAD:
-                loaders.append(i)
-            targets[i] = cell
-            claims[cell] = claims.get(cell, 0) + 1
-        # A cell claimed by two or more players (staying players claim their
-        # own cell) stops all of them; everyone else moves simultaneously.
-        for i in range(n):
-            if claims[targets[i]] == 1:
-                pos_r[i], pos_c[i] = divmod(targets[i], cols)
+        pos = self.pos
+        code = self.legal + actions
+        target = pos + self._step_of[code]
+        claims = (target == target[:, :1]).astype(np.int16)
+        for j in range(1, self.n):
+            claims += target == target[:, j : j + 1]
+        np.copyto(pos, target, where=claims == 1)
+        self.agent_rows[:, :, :2] = self._rc[pos]
+        rewards = np.zeros(pos.shape)
+        loading = _LOADS[code]
+        if np.count_nonzero(loading):
+            self._load(loading, rewards)
+        self.legal = self.cell_legal.ravel()[pos + self._cell_offset]
+        terminated = self.food_left == 0
+        return rewards, terminated, self.time_limit(terminated)
 
-        rewards = [0.0] * n
-        if loaders:
-            self._load(loaders, rewards)
-        self._update_valid()
-        return rewards
+    def _load(self, loading: np.ndarray, rewards: np.ndarray) -> None:
+        """Resolve the load groups of the copies where someone loads, writing their rewards.
 
-    def _load(self, loaders: list[int], rewards: list[float]) -> None:
-        cols, field = self.cols, self.field
-        pos_r, pos_c, levels = self.pos_r, self.pos_c, self.levels
-        pending = set(loaders)
-        for i in loaders:  # the original pops an unordered set; we go by agent index
-            if i not in pending:
-                continue
-            food = self._adjacent_food_cell(pos_r[i], pos_c[i])
-            fr, fc = divmod(food, cols)
-            group = [
-                j for j in range(self.n) if (j in pending or j == i) and abs(pos_r[j] - fr) + abs(pos_c[j] - fc) == 1
-            ]
-            pending.difference_update(group)
-            group_level = sum(levels[j] for j in group)
-            food_level = field[food]
-            if group_level < food_level:
-                for j in group:
-                    rewards[j] -= self.config.penalty
-                continue
-            for j in group:
-                reward = float(levels[j] * food_level)
-                if self.config.normalize_reward:
-                    reward /= float(group_level * self.food_spawned)
-                rewards[j] = reward
-            field[food] = 0
-            self.food_cells.remove(food)
-
-    def _adjacent_food_cell(self, r: int, c: int) -> int:
-        """The first food next to (r, c) in the order north, south, west, east."""
-        rows, cols, field = self.rows, self.cols, self.field
-        cell = r * cols + c
-        if r > 0 and field[cell - cols]:
-            return cell - cols
-        if r < rows - 1 and field[cell + cols]:
-            return cell + cols
-        if c > 0 and field[cell - 1]:
-            return cell - 1
-        return cell + 1
-
-    def _update_valid(self) -> None:
-        rows, cols, field = self.rows, self.cols, self.field
-        valid = self.valid
+        Loading agents are taken in index order (the original pops them from
+        an unordered set): each one still unassigned forms a group with every
+        unassigned loading agent next to the first food north, south, west or
+        east of it; the group collects it if its levels add up to the food's.
+        """
+        envs = np.flatnonzero(loading.any(axis=1))
+        pending = loading[envs]
+        pos, levels, field = self.pos[envs], self.levels[envs], self.field[envs]
+        copies = np.arange(len(envs))
+        neighbours = self.neighbours[pos]  # [copies, agents, 4]
+        has_food = field[copies[:, None, None], neighbours] > 0
+        food = np.take_along_axis(neighbours, has_food.argmax(axis=2)[..., None], axis=2)[..., 0]
+        rows, cols = np.divmod(pos, self.cols)
+        penalty, normalize = self.config.penalty, self.config.normalize_reward
+        spawned = self.food_spawned[envs]
+        share = np.zeros(pos.shape)
+        collected = np.zeros(len(envs), bool)
         for i in range(self.n):
-            r, c = self.pos_r[i], self.pos_c[i]
-            cell = r * cols + c
-            bits = 1  # NONE
-            food = False
-            if r > 0:
-                if field[cell - cols]:
-                    food = True
-                else:
-                    bits |= 1 << NORTH
-            if r < rows - 1:
-                if field[cell + cols]:
-                    food = True
-                else:
-                    bits |= 1 << SOUTH
-            if c > 0:
-                if field[cell - 1]:
-                    food = True
-                else:
-                    bits |= 1 << WEST
-            if c < cols - 1:
-                if field[cell + 1]:
-                    food = True
-                else:
-                    bits |= 1 << EAST
-            if food:
-                bits |= 1 << LOAD
-            valid[i] = bits
+            leads = pending[:, i]
+            if not leads.any():
+                continue
+            cell = food[:, i]
+            food_row, food_col = np.divmod(cell, self.cols)
+            distance = np.abs(rows - food_row[:, None]) + np.abs(cols - food_col[:, None])
+            group = pending & (distance == 1) & leads[:, None]
+            group_level = (levels * group).sum(axis=1)
+            food_level = field[copies, cell]
+            done = leads & (group_level >= food_level)
+            value = levels * food_level[:, None]
+            if normalize:
+                value = value / np.maximum(group_level * spawned, 1)[:, None]
+            share = np.where(group & done[:, None], value, share)
+            share = np.where(group & ~done[:, None], share - penalty, share)
+            pending &= ~group
+            field[copies[done], cell[done]] = 0
+            collected |= done
+        rewards[envs] = share
+        if collected.any():
+            self.field[envs[collected]] = field[collected]
+            self._food_changed(envs[collected])
+
+    # ------------------------------------------------------------ what is seen
+    def observations(self, envs: Envs = ALL) -> np.ndarray:
+        return self._observe(self, envs)
+
+    def action_masks(self, envs: Envs = ALL) -> np.ndarray:
+        return observations.MASKS[self.legal[envs]]
+
+    def states(self, envs: Envs = ALL) -> np.ndarray:
+        entities = self.entities[envs]
+        return entities.reshape(len(entities), entities.shape[1] * 3).copy()  # not a view of the live state
+
+    def render_rgb(self, index: int) -> np.ndarray:
+        from troupe_envs.lbf.rendering import render_rgb
+
+        return render_rgb(self.view(index), self._observe.sight, self._observe.full_view)
+
+    def render_ansi(self, index: int) -> str:
+        from troupe_envs.lbf.rendering import render_ansi
+
+        return render_ansi(self.view(index), self.max_cycles)
+
+    def view(self, index: int) -> GameCopy:
+        """Copy ``index`` of the batch, read as plain Python values."""
+        return GameCopy(self, index)
+
+
+class GameCopy:
+    """One copy of a :class:`ForagingGame` read as Python values (cells are flat ``row * cols + col``), and
+    ``set_state``: for tests, tools and rendering."""
+
+    def __init__(self, game: ForagingGame, index: int) -> None:
+        self.batch, self.index = game, index
+        self.config, self.rows, self.cols, self.n = game.config, game.rows, game.cols, game.n
+
+    @property
+    def pos_r(self) -> list[int]:
+        return (self.batch.pos[self.index] // self.cols).tolist()
+
+    @property
+    def pos_c(self) -> list[int]:
+        return (self.batch.pos[self.index] % self.cols).tolist()
+
+    @property
+    def levels(self) -> list[int]:
+        return self.batch.levels[self.index].tolist()
+
+    @property
+    def field(self) -> list[int]:
+        """The food level at each cell (0: none)."""
+        return self.batch.field[self.index, : self.batch.cells].tolist()
+
+    @property
+    def spawned_cells(self) -> tuple[int, ...]:
+        """Every food cell of this episode, row-major."""
+        return tuple(c for c in self.batch.food[self.index].tolist() if c < self.batch.cells)
+
+    @property
+    def food_cells(self) -> list[int]:
+        """The food cells still there, row-major."""
+        return [c for c in self.spawned_cells if self.batch.field[self.index, c]]
+
+    @property
+    def food_spawned(self) -> int:
+        return int(self.batch.food_spawned[self.index])
+
+    @property
+    def current_step(self) -> int:
+        return int(self.batch.steps[self.index])
+
+    @property
+    def valid(self) -> list[int]:
+        """Each agent's legal actions now, as bits (bit a: action a)."""
+        return (self.batch.legal[self.index] // 6).tolist()
+
+    def set_state(self, *args: Any, **kwargs: Any) -> None:
+        """:meth:`ForagingGame.set_state` of this copy."""
+        self.batch.set_state(self.index, *args, **kwargs)
+
+    def observations(self) -> np.ndarray:
+        """Every agent's observation, stacked."""
+        return self.batch.observations(np.array([self.index]))[0]

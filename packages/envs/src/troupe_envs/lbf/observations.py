@@ -1,4 +1,4 @@
-"""What LBF agents see: vector and grid observations, the global state, masks.
+"""What LBF agents see: vector and grid observations, the global state, masks, for a batch of copies.
 
 Vector layout (per agent, as the original): ``max_num_food x (row, col, level)``
 for the food inside the sight window in row-major order, padded with
@@ -13,13 +13,20 @@ bounds food.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from gymnasium import spaces
 
 from troupe_envs.lbf.config import LBFConfig
-from troupe_envs.lbf.game import ForagingGame
 
-MASKS = tuple(np.array([(bits >> a) & 1 for a in range(6)], dtype=np.int8) for bits in range(64))
+if TYPE_CHECKING:
+    from troupe_envs._utils.batched import Envs
+    from troupe_envs.lbf.game import ForagingGame
+
+#: the action mask of an agent whose legal-action bits are ``bits``, at row ``6 * bits`` (the game's ``legal``)
+MASKS = np.repeat(np.array([[(bits >> a) & 1 for a in range(6)] for bits in range(64)], dtype=np.int8), 6, axis=0)
+_PAD = np.array([-1, -1, 0], np.float32)
 
 
 def observation_space(config: LBFConfig) -> spaces.Box:
@@ -56,103 +63,121 @@ def state_space(config: LBFConfig) -> spaces.Box:
     return spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
 
 
-class ObservationBuilder:
-    """Builds every agent's observation from a :class:`ForagingGame` each step."""
+class Observer:
+    """Every agent's observation of the copies ``envs`` of a game: ``observer(game, envs)``.
+
+    Both read the game's ``entities``, every food slot's and agent's (row,
+    col, level).  With full sight an observation is a fixed reordering of
+    them (the food still there first, the observer first among the agents),
+    kept per copy in ``game.view_order`` and updated when food goes.  With
+    partial sight each step sorts what each agent sees: keys list the food
+    seen, the food padding, the agents seen (in the observer's order) and the
+    agent padding, and the sorted keys pick the rows.
+    """
 
     def __init__(self, config: LBFConfig) -> None:
         self.config = config
-        self.sight = config.view
+        self.sight = s = config.view
         rows, cols = config.shape
-        self.full_view = self.sight >= max(rows, cols) - 1
-        self.per_agent = 3 if config.observe_agent_levels else 2
-        n_food = config.max_num_food
-        self._food_pad = [[-1, -1, 0] * (n_food - k) for k in range(n_food + 1)]
-        self._agents_offset = 3 * n_food
-        self._template = [-1, -1, 0] * n_food + [-1, -1, 0][: self.per_agent] * config.players
-        n = config.players
-        self._orders = [[i, *(j for j in range(n) if j != i)] for i in range(n)]
-        s = self.sight
-        # sight window [r0, r1) x [c0, c1) of an agent at each flat cell, clipped to the field
-        self._windows = [
-            (max(r - s, 0), min(r + s + 1, rows), max(c - s, 0), min(c + s + 1, cols))
-            for r in range(rows)
-            for c in range(cols)
-        ]
-        # with full view, agent i's observation is the shared vector with the agents reordered
-        food_len, k = 3 * n_food, self.per_agent
-        self._full_view_index = np.array(
-            [list(range(food_len)) + [food_len + k * j + d for j in order for d in range(k)] for order in self._orders]
-        )
+        self.full_view = s >= max(rows, cols) - 1
+        n, food = config.players, config.max_num_food
+        width = food + n
+        order = np.array([[i, *(j for j in range(n) if j != i)] for i in range(n)])  # self first
+        # the columns kept: all, or all but the agents' levels
+        keep = [k for k in range(3 * width) if config.observe_agent_levels or k < 3 * food or k % 3 != 2]
+        self._kept = np.array(keep)
+        self._keep = None if len(keep) == 3 * width else self._kept
+        # full sight: the entity columns of each observer's agents, itself first
+        self._agent_part = (3 * (food + order)[..., None] + np.arange(3)).reshape(n, 3 * n)
+        # partial sight: per cell, the centre each entity must be within `sight` of to be seen (rows and
+        # cols interleaved): the cell itself for food, the middle of the (clipped) window for agents
+        r, c = np.divmod(np.arange(rows * cols), cols)
+        corner = np.stack([np.maximum(r - s, 0), np.maximum(c - s, 0)], axis=1)
+        centres = [np.repeat(np.stack([r, c], 1)[:, None], food, 1), np.repeat(corner[:, None] + s, n, 1)]
+        self._centres = np.concatenate(centres, axis=1).reshape(rows * cols, 2 * width).astype(np.float32)
+        # what is subtracted from each entity's (row, col, level) seen from a cell: the window's corner
+        self._corner = np.tile(np.concatenate([corner, np.zeros((rows * cols, 1), np.int64)], 1), width)
+        self._corner = self._corner.astype(np.float32)
+        # keys: food j -> j (hidden: food), agent at rank m of the observer's order -> food + 1 + m (hidden:
+        # food + 1 + n); sorted, they list what an observer sees in its order, each part padded
+        rank = np.argsort(order, axis=1)
+        key_type = np.int8 if width + 2 < 128 else np.int32
+        self._key_seen = np.concatenate([np.broadcast_to(np.arange(food), (n, food)), food + 1 + rank], 1)
+        self._key_seen = self._key_seen.astype(key_type)
+        self._key_hidden = np.array([food] * food + [food + 1 + n] * n, key_type)
+        self._key_gap = self._key_seen - self._key_hidden
+        # the entity row behind observer i's key k, at i * (width + 2) + k: a padding picks the row after them
+        entity_of_key = np.full((n, width + 2), width)
+        entity_of_key[:, :food] = np.arange(food)
+        entity_of_key[:, food + 1 : food + 1 + n] = food + order
+        self._entity_of_key = entity_of_key.ravel()
+        self._observer_keys = (np.arange(n) * (width + 2))[:, None]
+        self._real = np.ones((width + 2, 3), np.float32)  # 0 for the paddings: their rows are not shifted
+        self._real[[food, width + 1]] = 0
+        self._pad_row = np.broadcast_to(_PAD, (1, 1, 3))
+        # grid: the window offsets in the field padded by the sight radius
+        self._padded = (rows + 2 * s, cols + 2 * s)
+        side = 2 * s + 1
+        self._window = (np.arange(side)[:, None] * self._padded[1] + np.arange(side)).ravel()
 
-    def __call__(self, game: ForagingGame) -> np.ndarray:
-        """All observations stacked on a leading agent axis (a fresh array)."""
+    def view_order(self, num_envs: int) -> np.ndarray | None:
+        """With full sight, ``[num_envs, agents, observation size]``: the entries of all copies' flattened
+        entities that make each agent's observation: the food part (set by :meth:`food_order` when the
+        food changes), then the agents, the observer first; None with partial sight."""
+        if not self.full_view or self.config.grid_observation:
+            return None
+        n, width = self.config.players, 3 * (self.config.max_num_food + self.config.players)
+        order = np.zeros((num_envs, n, width), np.int64)
+        order[:, :, 3 * self.config.max_num_food :] = self._agent_part
+        order += (np.arange(num_envs) * width)[:, None, None]
+        return order[..., self._kept]
+
+    def food_order(self, envs: np.ndarray, alive: np.ndarray) -> np.ndarray:
+        """``[copies, 1, 3 * food]``: the food part of :meth:`view_order` of copies ``envs`` given which food
+        slots are still there (``[copies, food]``): those first, in their row-major order, then the empty ones."""
+        slots = np.argsort(~alive, axis=1, kind="stable")
+        width = 3 * (self.config.max_num_food + self.config.players)
+        entries = 3 * slots[..., None] + np.arange(3) + (envs * width)[:, None, None]
+        return entries.reshape(len(alive), 1, 3 * alive.shape[1])
+
+    def __call__(self, game: ForagingGame, envs: Envs) -> np.ndarray:
+        """``[copies, agents, ...]`` float32, a fresh array."""
         if self.config.grid_observation:
-            return self._grid(game)
-        return self._vector(game)
-
-    def _vector(self, game: ForagingGame) -> np.ndarray:
-        cols, field = game.cols, game.field
-        pos_r, pos_c, levels = game.pos_r, game.pos_c, game.levels
-        per_agent = self.per_agent
+            return self._grid(game, envs)
         if self.full_view:
-            # Everyone sees the same values; only the order of the agents differs.
-            values = []
-            for cell in game.food_cells:
-                values += (cell // cols, cell % cols, field[cell])
-            values += self._food_pad[len(game.food_cells)]
-            for j in range(game.n):
-                values += (pos_r[j], pos_c[j], levels[j]) if per_agent == 3 else (pos_r[j], pos_c[j])
-            return np.array(values, dtype=np.float32)[self._full_view_index]
-        foods = [(cell // cols, cell % cols, field[cell]) for cell in game.food_cells]
-        template, windows, agents_at = self._template, self._windows, self._agents_offset
-        span = 2 * self.sight
-        rows_out = []
-        for i, order in enumerate(self._orders):
-            r0, r1, c0, c1 = windows[pos_r[i] * cols + pos_c[i]]
-            values = template[:]
-            k = 0
-            for fr, fc, lv in foods:
-                if r0 <= fr < r1 and c0 <= fc < c1:
-                    values[k] = fr - r0
-                    values[k + 1] = fc - c0
-                    values[k + 2] = lv
-                    k += 3
-            k = agents_at
-            for j in order:  # the observer first: always inside its own window
-                dr = pos_r[j] - r0
-                if 0 <= dr <= span:
-                    dc = pos_c[j] - c0
-                    if 0 <= dc <= span:
-                        values[k] = dr
-                        values[k + 1] = dc
-                        if per_agent == 3:
-                            values[k + 2] = levels[j]
-                        k += per_agent
-            rows_out.append(values)
-        return np.array(rows_out, dtype=np.float32)
+            return np.take(game.entities.reshape(-1), game.view_order[envs])
+        entities = game.entities[envs]
+        copies, n, width = len(entities), self.config.players, entities.shape[1]
+        pos = game.pos[envs]
+        where = entities[:, :, :2].reshape(copies, 1, 2 * width)
+        near = (np.abs(where - np.take(self._centres, pos, axis=0)) <= self.sight).reshape(copies, n, width, 2)
+        seen = near[..., 0] & near[..., 1] & (entities[:, None, :, 2] > 0)  # food still there (agents' levels >= 1)
+        keys = seen.view(np.int8) * self._key_gap + self._key_hidden  # the key seen or the key hidden
+        keys.sort(axis=2)
+        padded = np.concatenate([entities, np.broadcast_to(self._pad_row, (copies, 1, 3))], axis=1)
+        rows = np.take(self._entity_of_key, keys + self._observer_keys)
+        rows += (np.arange(copies) * (width + 1))[:, None, None]
+        out = np.take(padded.reshape(-1, 3), rows, axis=0).reshape(copies, n, 3 * width)
+        shift = np.take(self._corner, pos, axis=0)
+        shift *= np.take(self._real, keys, axis=0).reshape(copies, n, 3 * width)
+        out -= shift
+        return out if self._keep is None else out[..., self._keep]
 
-    def _grid(self, game: ForagingGame) -> np.ndarray:
+    def _grid(self, game: ForagingGame, envs: Envs) -> np.ndarray:
         s = self.sight
         rows, cols = game.rows, game.cols
-        layers = np.zeros((3, rows + 2 * s, cols + 2 * s), dtype=np.float32)
-        field = np.array(game.field, dtype=np.float32).reshape(rows, cols)
-        layers[1, s : s + rows, s : s + cols] = field
-        layers[2, s : s + rows, s : s + cols] = field == 0
-        pr = np.array(game.pos_r) + s
-        pc = np.array(game.pos_c) + s
-        layers[0, pr, pc] = game.levels if self.per_agent == 3 else 1
-        layers[2, pr, pc] = 0.0
+        height, width = self._padded
+        field = game.field[envs, : game.cells].reshape(-1, rows, cols).astype(np.float32)
+        copies = len(field)
+        layers = np.zeros((copies, 3, height, width), np.float32)
+        layers[:, 1, s : s + rows, s : s + cols] = field
+        layers[:, 2, s : s + rows, s : s + cols] = field == 0
+        r, c = np.divmod(game.pos[envs], cols)
+        at = np.arange(copies)[:, None]
+        layers[at, 0, r + s, c + s] = game.levels[envs] if self.config.observe_agent_levels else 1
+        layers[at, 2, r + s, c + s] = 0.0
+        # the window of an agent at (r, c) starts at (r, c) of the padded field
+        corner = (r * width + c)[:, :, None, None] + self._window
+        flat = corner + (np.arange(copies)[:, None, None, None] * 3 + np.arange(3)[:, None]) * (height * width)
         side = 2 * s + 1
-        return np.stack([layers[:, r : r + side, c : c + side] for r, c in zip(game.pos_r, game.pos_c, strict=True)])
-
-
-def global_state(game: ForagingGame) -> np.ndarray:
-    cols, field = game.cols, game.field
-    values: list[int] = []
-    for cell in game.spawned_cells:
-        level = field[cell]
-        values += (cell // cols, cell % cols, level) if level else (-1, -1, 0)
-    values += [-1, -1, 0] * (game.config.max_num_food - len(game.spawned_cells))
-    for r, c, lv in zip(game.pos_r, game.pos_c, game.levels, strict=True):
-        values += (r, c, lv)
-    return np.array(values, dtype=np.float32)
+        return layers.reshape(-1)[flat].reshape(copies, self.config.players, 3, side, side)

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from troupe_envs._utils.raster import draw_text, fill_circle, fill_rect
-from troupe_envs.lbf.game import ForagingGame
+
+if TYPE_CHECKING:
+    from troupe_envs.lbf.game import GameCopy
 
 CELL = 40
 BACKGROUND = (244, 241, 232)
@@ -27,7 +31,7 @@ def _agent_color(i: int) -> tuple[int, int, int]:
     return AGENT_COLORS[i % len(AGENT_COLORS)]
 
 
-def render_rgb(game: ForagingGame, sight: int, full_view: bool) -> np.ndarray:
+def render_rgb(game: GameCopy, sight: int, full_view: bool) -> np.ndarray:
     """The field as an ``(rows*CELL+1, cols*CELL+1, 3)`` uint8 frame.
 
     Food is red with its level; agents are coloured discs with their level;
@@ -59,7 +63,7 @@ def render_rgb(game: ForagingGame, sight: int, full_view: bool) -> np.ndarray:
     return img
 
 
-def render_ansi(game: ForagingGame, max_cycles: int) -> str:
+def render_ansi(game: GameCopy, max_cycles: int) -> str:
     """One line per row: ``.`` empty, ``F<level>`` food, ``<agent>:<level>`` agents."""
     cols = game.cols
     cells = [" ." if not v else f"F{v}" for v in game.field]

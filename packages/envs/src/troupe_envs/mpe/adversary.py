@@ -5,7 +5,7 @@ one of them the goal.  Good agents observe ``[goal - pos, landmark_l - pos
 (each), other - pos (each other agent)]`` (10 values for N = 2), the adversary
 ``[landmark_l - pos, other - pos]`` (8).  Rewards (the original's shaped ones):
 good agents ``-min_good |good - goal| + |adversary - goal|``, the adversary
-``-|adversary - goal|``.
+``-|adversary - goal|^2``, the squared distance (mpe2, ``rules="mpe2"``: ``-|adversary - goal|``).
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ class Adversary(Scenario):
         to_goal = world.dist[: self.n_agents, self.landmark_ids[self.goal]]
         good = -to_goal[self._good].min() + to_goal[0]
         rewards = np.full(self.n_agents, good)
-        rewards[0] = -to_goal[0]
+        rewards[0] = -(to_goal[0] ** 2) if self.original else -to_goal[0]
         return rewards
 
     def entity_colors(self) -> list[tuple[float, float, float]]:

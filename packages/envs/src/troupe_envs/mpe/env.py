@@ -7,6 +7,7 @@
 | Observations | `Box(-inf, inf)` float32 vectors (layout in each scenario's docstring) |
 | State | the learning agents' observations, concatenated |
 | Episode | truncated after `max_cycles` (25) steps; never terminates |
+| Rules | `rules="original"` (the original MPE's, which the paper played) or `"mpe2"` |
 
 ``opponent_policy={"adversary_0": fn}`` hands agents to fixed policies: each
 ``fn(observation) -> action`` is called inside ``step()`` with that agent's

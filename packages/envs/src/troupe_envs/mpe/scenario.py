@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
@@ -20,6 +20,8 @@ from troupe_envs._utils.params import Params, param
 from troupe_envs.mpe.world import World
 
 Policy = Callable[[np.ndarray], Any]
+#: ``"original"``: the original MPE's rules, which the paper played; ``"mpe2"``: mpe2's (PettingZoo's MPE)
+Rules = Literal["original", "mpe2"]
 
 
 @dataclass(frozen=True)
@@ -27,12 +29,15 @@ class MPEConfig(Params):
     """The parameters every scenario has; each scenario's config adds its own.
 
     ``opponent_policy`` hands agents to fixed policies ``fn(observation) -> action``.
+    ``rules`` picks where the original MPE and mpe2 differ: the order of the
+    physics update and some scenarios' rewards (the README lists each difference).
     """
 
     label: ClassVar[str] = "mpe"
     max_cycles: int = param(25, ge=1)
     continuous_actions: bool = False
     opponent_policy: Mapping[str, Policy] | None = None
+    rules: Rules = "original"
 
 
 @dataclass(frozen=True)
@@ -105,6 +110,8 @@ class Scenario:
 
     def __init__(self, config: MPEConfig) -> None:
         self.config = config
+        #: the original MPE's rules (not mpe2's)
+        self.original = config.rules == "original"
 
     def reset(self, rng: np.random.Generator, world: World) -> None:
         """Draw the episode's start (same draws, in the same order, as mpe2)."""
@@ -140,4 +147,5 @@ class Scenario:
             max_speed=[s.max_speed if isinstance(s, AgentSpec) else None for s in specs],
             n_agents=self.n_agents,
             dim_c=self.dim_c,
+            position_first=not self.original,
         )

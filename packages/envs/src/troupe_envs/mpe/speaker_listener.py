@@ -3,8 +3,8 @@
 A static speaker sees the colour of the goal landmark (3 values) and utters
 one of 3 symbols; the listener sees ``[vel, landmark_l - pos (each of 3),
 speaker's utterance (3)]`` (11 values) and moves.  Both receive
-``-|listener - goal|^2``; with ``shared_reward`` (default, as the original)
-each receives the sum over both agents.
+``-|listener - goal|^2``; with ``shared_reward`` (the original's
+``collaborative`` world; mpe2 does not share) each receives the sum over both agents.
 """
 
 from __future__ import annotations
@@ -22,7 +22,8 @@ LANDMARK_COLORS = ((0.65, 0.15, 0.15), (0.15, 0.65, 0.15), (0.15, 0.15, 0.65))
 @dataclass(frozen=True)
 class SpeakerListenerConfig(MPEConfig):
     label = "mpe speaker_listener"
-    shared_reward: bool = True
+    #: every agent receives the sum of the agents' rewards; None: as the rules (original: yes, mpe2: no)
+    shared_reward: bool | None = None
 
 
 class SpeakerListener(Scenario):
@@ -37,7 +38,7 @@ class SpeakerListener(Scenario):
             AgentSpec("listener_0", size=0.075, color=(0.25, 0.25, 0.25)),
         )
         self.landmarks = tuple(LandmarkSpec(size=0.04, color=c) for c in LANDMARK_COLORS)
-        self.shared_reward = config.shared_reward
+        self.shared_reward = self.original if config.shared_reward is None else config.shared_reward
         self.goal = 0  # index among the landmarks
 
     def reset(self, rng: np.random.Generator, world: World) -> None:

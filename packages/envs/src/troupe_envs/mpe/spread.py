@@ -4,8 +4,9 @@ Observation of agent i: ``[vel_i, pos_i, landmark_l - pos_i (each l), pos_j - po
 (each other j), comm_j (each other j)]``, 18 values for N = 3 (comm is all zeros:
 the agents are silent).  Reward, as the original: each agent's
 ``r_i = -sum_l min_a |a - l| - #{agents a (i itself included) overlapping i}``,
-and with ``shared_reward`` (default, the original's ``collaborative`` world)
-every agent receives ``sum_i r_i``.
+and with ``shared_reward`` (the original's ``collaborative`` world) every agent
+receives ``sum_i r_i``.  mpe2's (``rules="mpe2"``, ``local_ratio=0.5``):
+``r_i = 0.5 (-sum_l min_a |a - l|) - 0.5 #{other agents overlapping i}``, not shared.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from troupe_envs.mpe.world import World
 class SpreadConfig(MPEConfig):
     label = "mpe spread"
     n_agents: int = param(3, ge=1)
-    shared_reward: bool = True
+    #: every agent receives the sum of the agents' rewards; None: as the rules (original: yes, mpe2: no)
+    shared_reward: bool | None = None
 
 
 class Spread(Scenario):
@@ -36,7 +38,7 @@ class Spread(Scenario):
         n_agents = config.n_agents
         self.agents = tuple(AgentSpec(f"agent_{i}", size=0.15, collide=True) for i in range(n_agents))
         self.landmarks = tuple(LandmarkSpec(size=0.05) for _ in range(n_agents))
-        self.shared_reward = config.shared_reward
+        self.shared_reward = self.original if config.shared_reward is None else config.shared_reward
         self._agents = slice(0, n_agents)
         self._landmarks = slice(n_agents, 2 * n_agents)
         self._touching = 2 * 0.15  # two agents overlap below this distance
@@ -59,4 +61,6 @@ class Spread(Scenario):
         dist = world.dist
         cover = dist[self._agents, self._landmarks].min(axis=0).sum()
         collisions = (dist[self._agents, self._agents] < self._touching).sum(axis=1)
-        return -cover - collisions
+        if self.original:
+            return -cover - collisions
+        return -0.5 * cover - 0.5 * (collisions - 1)  # mpe2: half global, half local without itself

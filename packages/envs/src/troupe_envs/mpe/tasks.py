@@ -3,18 +3,41 @@
 The paper plays Adversary and Predator-Prey against opponents pretrained with
 MADDPG (its appendix A.1): ``mpe/adversary-pt-v0`` (the adversary is a fixed
 policy, the two good agents learn) and ``mpe/predator-prey-pt-v0`` (the prey
-is fixed, the three predators learn).  The plain ids leave every agent to the
-learner.
+is fixed, the three predators learn).  Their ``opponent`` parameter picks the
+fixed policy: ``"paper"`` (default), the actors EPyMARL shipped with the
+paper, or ``"troupe"``, our own MADDPG actors.  The plain ids leave every
+agent to the learner.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from functools import partial
 
 from troupe_envs._utils.family import Family
 from troupe_envs.mpe import FAMILIES, SCENARIOS, MPEConfig, MPEEnv
+from troupe_envs.mpe.adversary import AdversaryConfig
+from troupe_envs.mpe.predator_prey import PredatorPreyConfig
+from troupe_envs.mpe.pretrained import Opponent, load
 from troupe_envs.registry import register
+
+
+@dataclass(frozen=True)
+class AdversaryPTConfig(AdversaryConfig):
+    """``mpe/adversary-pt-v0``: the adversary's parameters plus which pretrained adversary plays."""
+
+    opponent: Opponent = "paper"
+
+
+@dataclass(frozen=True)
+class PredatorPreyPTConfig(PredatorPreyConfig):
+    """``mpe/predator-prey-pt-v0``: predator-prey's parameters plus which pretrained prey plays."""
+
+    opponent: Opponent = "paper"
+
+
+PT_CONFIGS: dict[str, type[MPEConfig]] = {"adversary": AdversaryPTConfig, "predator_prey": PredatorPreyPTConfig}
 
 MPE_TASKS = (
     ("mpe/speaker-listener-v0", "speaker_listener", "a speaker guides a listener to a goal landmark"),
@@ -29,23 +52,25 @@ PRETRAINED_TASKS = (
 
 
 def _against_pretrained(
-    scenario: str, opponent: str, config: MPEConfig, render_mode: str | None = None, task_id: str | None = None
+    scenario: str,
+    agent: str,
+    config: AdversaryPTConfig | PredatorPreyPTConfig,
+    render_mode: str | None = None,
+    task_id: str | None = None,
 ) -> MPEEnv:
-    """``scenario`` with ``opponent`` played by its shipped pretrained policy (unless ``opponent_policy`` names it)."""
-    from troupe_envs.mpe.pretrained import load
-
+    """``scenario`` with ``agent`` played by the shipped ``config.opponent`` (unless ``opponent_policy`` names it)."""
     policies = dict(config.opponent_policy or {})
-    pretrained = None if opponent in policies else load(scenario)
+    pretrained = None if agent in policies else load(scenario, config.opponent)
     if pretrained is not None:
-        policies = {opponent: pretrained.one_hot if config.continuous_actions else pretrained, **policies}
+        policies = {agent: pretrained.one_hot if config.continuous_actions else pretrained, **policies}
     config = dataclasses.replace(config, opponent_policy=policies)
     env = MPEEnv(SCENARIOS[scenario](config), render_mode=render_mode, task_id=task_id)
-    size = env.all_observation_spaces[opponent].shape[0]
+    size = env.all_observation_spaces[agent].shape[0]
     if pretrained is not None and size != pretrained.obs_dim:
         raise ValueError(
-            f"{task_id or scenario}: the pretrained {opponent} was trained on {pretrained.info.get('task')} and takes "
+            f"{task_id or scenario}: the pretrained {agent} was trained on {pretrained.info.get('task')} and takes "
             f"{pretrained.obs_dim} observation values, but these parameters give it {size}; keep the scenario's "
-            f"sizes or play {opponent} with your own opponent_policy"
+            f"sizes or play {agent} with your own opponent_policy"
         )
     return env
 
@@ -60,10 +85,10 @@ def register_mpe_tasks() -> None:
             tags=("paper", "paper-later") if paper else ("variant",),
             description=description,
         )
-    for task_id, scenario, opponent, description in PRETRAINED_TASKS:
+    for task_id, scenario, agent, description in PRETRAINED_TASKS:
         register(
             task_id,
-            Family(SCENARIOS[scenario].config_class, partial(_against_pretrained, scenario, opponent)),
+            Family(PT_CONFIGS[scenario], partial(_against_pretrained, scenario, agent)),
             dict(max_cycles=25, continuous_actions=False),
             tags=("paper", "paper-later"),
             description=description,

@@ -5,8 +5,8 @@ the original MPE (openai/multiagent-particle-envs ``core.py``) that the paper
 used: forces are the agents' scaled actions plus soft contact forces between
 every pair of colliding entities, then for movable entities
 ``v <- v * (1 - damping) + F / m * dt``, the speed is clipped to
-``max_speed``, and ``p <- p + v * dt`` (velocity before position; mpe2 moves
-the position with the old velocity first).
+``max_speed``, and ``p <- p + v * dt`` (velocity before position).  mpe2
+moves the position with the old velocity first (``position_first``).
 """
 
 from __future__ import annotations
@@ -42,8 +42,11 @@ class World:
         max_speed: list[float | None],
         n_agents: int,
         dim_c: int,
+        position_first: bool = False,
     ) -> None:
         self.n_entities = len(sizes)
+        #: mpe2's order: ``p <- p + v dt`` with the old velocity, then the velocity update
+        self.position_first = position_first
         self.n_agents = n_agents
         self.dim_c = dim_c
         self.size = np.array(sizes, dtype=np.float64)
@@ -97,6 +100,8 @@ class World:
                 # force on i: sum_j scale_ij (p_i - p_j)
                 push = scale.sum(axis=1)[:, None] * p - scale @ p
                 force[c] += push * self._pushed
+        if self.position_first:
+            self.pos[m] += self.vel[m] * DT
         vel = self.vel[m] * (1.0 - DAMPING) + force[m] * (DT / self.mass)
         if self.clip_speed:
             speed = np.hypot(vel[:, 0], vel[:, 1])
@@ -104,4 +109,5 @@ class World:
             if fast.any():
                 vel[fast] *= (self.max_speed[fast] / speed[fast])[:, None]
         self.vel[m] = vel
-        self.pos[m] += vel * DT
+        if not self.position_first:
+            self.pos[m] += vel * DT
