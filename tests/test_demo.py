@@ -20,8 +20,10 @@ def test_demo_plays_every_benchmark_task_and_writes_frames(tmp_path, capsys):
     demo.main(["--seconds", "0.02", "--out", str(tmp_path)])
     table = capsys.readouterr().out
     expected = demo.benchmark_tasks()
-    # LBF, MPE (two with pretrained opponents), RWARE (tiny-2ag, tiny-4ag, small-2ag, small-4ag), SMAC-lite
-    assert len(expected) == 11 + 4 + 4 + 9
+    # LBF, MPE (two with pretrained opponents), RWARE (tiny-2ag, tiny-4ag, small-2ag, small-4ag), SMAC-lite,
+    # the 2021 version's matrix games (climbing, five penalty games)
+    assert len(expected) == 11 + 4 + 4 + 9 + 6
+    assert "matrix/climbing-v0" in expected
     assert "mpe/adversary-pt-v0" in expected and "smaclite/3m-v0" in expected
     assert len(list(tmp_path.glob("*.png"))) == len(expected)
     for task_id in expected:
