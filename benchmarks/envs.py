@@ -10,6 +10,13 @@ the table reports the median round.
 
     make bench                       # creates .venv-bench with the anchors
     python benchmarks/envs.py --tasks 'lbf/.*' --seconds 1 --repeats 5
+    python benchmarks/envs.py --vector --tasks 'lbf/.*'   # the vector envs at num_envs 1, 16, 256, 4096
+
+``--vector`` times the vectorised tasks' vector envs (``troupe_envs.make_vec``)
+beside the anchor and our single env, in the same alternating rounds: random
+legal actions for every copy, auto-resets included, env-steps per second
+counted per copy; and the memory the vector env's arrays take (tracemalloc's
+peak while building it, resetting it and stepping it 20 times).
 """
 
 from __future__ import annotations
@@ -19,6 +26,7 @@ import json
 import re
 import statistics
 import time
+import tracemalloc
 from collections.abc import Callable
 
 import numpy as np
@@ -72,6 +80,37 @@ def time_parallel(env, seconds: float) -> float:
         now = time.perf_counter()
         if now >= deadline:
             return steps / (now - t0)
+
+
+def time_vector(task_id: str, num_envs: int, seconds: float) -> float:
+    """Env-steps per second (per copy) of ``make_vec(task_id, num_envs)`` under random legal actions."""
+    vec = troupe_envs.make_vec(task_id, num_envs, seed=0)
+    _, infos = vec.reset()
+    rng = np.random.default_rng(0)
+    keys = rng.random((8, *infos["action_mask"].shape), dtype=np.float32)  # uniform keys, reused in turn
+    steps = 0
+    t0 = time.perf_counter()
+    deadline = t0 + seconds
+    while True:
+        for k in range(8):
+            # the largest key among the legal actions: a uniform legal action per agent
+            infos = vec.step((keys[k] * infos["action_mask"]).argmax(axis=2))[4]
+        steps += 8 * num_envs
+        now = time.perf_counter()
+        if now >= deadline:
+            return steps / (now - t0)
+
+
+def vector_memory(task_id: str, num_envs: int) -> int:
+    """Peak bytes allocated while building ``make_vec(task_id, num_envs)``, resetting it and stepping it."""
+    tracemalloc.start()
+    vec = troupe_envs.make_vec(task_id, num_envs, seed=0)
+    _, infos = vec.reset()
+    for _ in range(20):
+        infos = vec.step(infos["action_mask"].argmax(axis=2))[4]
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak
 
 
 def _lbforaging_factory(task_id: str) -> Callable[[], object] | None:
@@ -252,24 +291,40 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--variants", action="store_true", help="also time the tasks tagged 'variant'")
     parser.add_argument("--seconds", type=float, default=1.0, help="length of one timed round")
     parser.add_argument("--repeats", type=int, default=5, help="rounds per implementation")
+    parser.add_argument("--vector", action="store_true", help="time the vector envs (the vectorised tasks only)")
+    parser.add_argument("--num-envs", default="1,16,256,4096", help="the vector envs' sizes, comma-separated")
     parser.add_argument("--json", help="also write the rows to this JSON file")
     args = parser.parse_args(argv)
+    task_ids = [
+        t
+        for t in troupe_envs.tasks()
+        if re.fullmatch(args.tasks, t)
+        and (args.variants or "variant" not in troupe_envs.spec(t).tags)
+        and (not args.vector or troupe_envs.spec(t).vectorised)
+    ]
+    rows = (vector_table if args.vector else single_table)(task_ids, args)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(rows, fh, indent=2)
 
+
+def _anchor(task_id: str) -> tuple[str | None, Callable[[], object] | None]:
+    family = troupe_envs.spec(task_id).family
+    anchor_name, factory = ANCHORS.get(family, (None, lambda _t: None))
+    build = factory(task_id) if anchor_name else None
+    if build is not None and family == "smaclite":
+        build.limit = troupe_envs.make(task_id).max_cycles  # the same time limit as ours
+    return anchor_name, build
+
+
+def single_table(task_ids: list[str], args: argparse.Namespace) -> list[dict]:
     rows = []
     columns = (f"{'task':28s}", f"{'ours steps/s':>12s}", f"{'anchor':>11s}", f"{'anchor steps/s':>14s}", "ours/anchor")
     header = "| " + " | ".join(columns) + " |"
     print(header)
     print("|" + "|".join("-" * (len(c)) for c in header.split("|")[1:-1]) + "|")
-    for task_id in troupe_envs.tasks():
-        if not re.fullmatch(args.tasks, task_id):
-            continue
-        if "variant" in troupe_envs.spec(task_id).tags and not args.variants:
-            continue
-        family = troupe_envs.spec(task_id).family
-        anchor_name, factory = ANCHORS.get(family, (None, lambda _t: None))
-        build = factory(task_id) if anchor_name else None
-        if build is not None and family == "smaclite":
-            build.limit = troupe_envs.make(task_id).max_cycles  # the same time limit as ours
+    for task_id in task_ids:
+        anchor_name, build = _anchor(task_id)
         time_ours(task_id, 0.2)  # warm-up
         if build is not None:
             time_anchor(anchor_name, build, 0.2)
@@ -288,9 +343,43 @@ def main(argv: list[str] | None = None) -> None:
             tail = f"{missing + ' (missing)' if anchor_name else missing:>11s} | {'-':>14s} | {'-':>11s}"
         print(f"| {task_id:28s} | {row['ours_sps']:12,.0f} | {tail} |", flush=True)
         rows.append(row)
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(rows, fh, indent=2)
+    return rows
+
+
+def vector_table(task_ids: list[str], args: argparse.Namespace) -> list[dict]:
+    """Anchor, our single env and our vector env at each size, timed in alternating rounds (medians)."""
+    sizes = [int(n) for n in args.num_envs.split(",")]
+    print(
+        f"| {'task':26s} | anchor steps/s | ours single | "
+        + " | ".join(f"{f'vec {n}':>11s}" for n in sizes)
+        + f" | best/anchor | MiB at {sizes[-1]} |"
+    )
+    print("|" + "|".join("---" for _ in range(5 + len(sizes))) + "|")
+    rows = []
+    for task_id in task_ids:
+        anchor_name, build = _anchor(task_id)
+        times: dict[str, list[float]] = {}
+        for n in sizes:
+            time_vector(task_id, n, 0.1)  # warm-up
+        for _ in range(args.repeats):
+            if build is not None:
+                times.setdefault("anchor", []).append(time_anchor(anchor_name, build, args.seconds))
+            times.setdefault("single", []).append(time_ours(task_id, args.seconds))
+            for n in sizes:
+                times.setdefault(f"vec {n}", []).append(time_vector(task_id, n, args.seconds))
+        row = {"task": task_id, **{key: statistics.median(values) for key, values in times.items()}}
+        row["memory_mib"] = vector_memory(task_id, sizes[-1]) / 2**20
+        best = max(row[f"vec {n}"] for n in sizes)
+        anchor_cell = f"{row['anchor']:14,.0f}" if "anchor" in row else f"{'-':>14s}"
+        ratio = f"{best / row['anchor']:10.0f}x" if "anchor" in row else f"{'-':>11s}"
+        print(
+            f"| {task_id:26s} | {anchor_cell} | {row['single']:11,.0f} | "
+            + " | ".join(f"{row[f'vec {n}']:11,.0f}" for n in sizes)
+            + f" | {ratio} | {row['memory_mib']:9.1f} |",
+            flush=True,
+        )
+        rows.append(row)
+    return rows
 
 
 if __name__ == "__main__":

@@ -64,11 +64,12 @@ class ForagingGame(BatchedGame):
             ],
             axis=1,
         )
-        self._on_field = 1 | (self.neighbours < cells) @ _MOVE_BITS
-        self.neighbours = np.concatenate([self.neighbours, np.full((1, 4), cells)])  # NONE and the moves that stay on the field
+        self._on_field = 1 | (self.neighbours < cells) @ _MOVE_BITS  # NONE and the moves that stay on the field
+        self.neighbours = np.concatenate([self.neighbours, np.full((1, 4), cells)])
         self._step_of = np.array([0, -cols, cols, -1, 1, 0], np.int64)[_MOVES]  # the cell offset of a move
         self._rc = np.concatenate([np.stack([r, c], axis=1), [[-1, -1]]]).astype(np.float32)  # "nowhere": (-1, -1)
         self._cell_offset = np.arange(num_envs)[:, None] * cells
+        self._agent_places = (slice(None), slice(config.max_num_food, config.max_num_food + n), slice(0, 2))
         slots = config.max_num_food
         # the state of every copy
         self.pos = np.zeros((num_envs, n), np.int64)
@@ -77,8 +78,10 @@ class ForagingGame(BatchedGame):
         self.food = np.full((num_envs, slots), cells, np.int64)  # this episode's food, sorted
         self.food_spawned = np.zeros(num_envs, np.int64)  # the sum of its levels: the reward's normaliser
         self.food_left = np.zeros(num_envs, np.int64)
-        #: every food slot's (row, col, level) ((-1, -1, 0) once gone), then every agent's: the global state
-        self.entities = np.zeros((num_envs, slots + n, 3), np.float32)
+        #: every food slot's (row, col, level) ((-1, -1, 0) once gone), then every agent's (the global state),
+        #: then a padding row (-1, -1, 0) for the observations
+        self.entities = np.zeros((num_envs, slots + n + 1, 3), np.float32)
+        self.entities[:, -1] = (-1, -1, 0)
         #: 6 * the legal-action bits (bit a: action a is legal) at each cell, and of each agent now
         self.cell_legal = np.zeros((num_envs, cells), np.int64)
         self.legal = np.zeros((num_envs, n), np.int64)
@@ -142,7 +145,7 @@ class ForagingGame(BatchedGame):
     @property
     def agent_rows(self) -> np.ndarray:
         """The agents' part of :attr:`entities` (a view)."""
-        return self.entities[:, self.config.max_num_food :]
+        return self.entities[:, self.config.max_num_food : -1]
 
     def _check_cell(self, r: int, c: int, what: str) -> None:
         if not (0 <= r < self.rows and 0 <= c < self.cols):
@@ -189,7 +192,7 @@ class ForagingGame(BatchedGame):
         for j in range(1, self.n):
             claims += target == target[:, j : j + 1]
         np.copyto(pos, target, where=claims == 1)
-        self.agent_rows[:, :, :2] = self._rc[pos]
+        self.entities[self._agent_places] = self._rc[pos]
         rewards = np.zeros(pos.shape)
         loading = _LOADS[code]
         if np.count_nonzero(loading):
@@ -250,8 +253,8 @@ class ForagingGame(BatchedGame):
         return observations.MASKS[self.legal[envs]]
 
     def states(self, envs: Envs = ALL) -> np.ndarray:
-        entities = self.entities[envs]
-        return entities.reshape(len(entities), entities.shape[1] * 3).copy()  # not a view of the live state
+        entities = self.entities[envs, :-1]
+        return entities.reshape(len(entities), self.state_space.shape[0]).copy()  # not a view of the live state
 
     def render_rgb(self, index: int) -> np.ndarray:
         from troupe_envs.lbf.rendering import render_rgb

@@ -26,7 +26,6 @@ if TYPE_CHECKING:
 
 #: the action mask of an agent whose legal-action bits are ``bits``, at row ``6 * bits`` (the game's ``legal``)
 MASKS = np.repeat(np.array([[(bits >> a) & 1 for a in range(6)] for bits in range(64)], dtype=np.int8), 6, axis=0)
-_PAD = np.array([-1, -1, 0], np.float32)
 
 
 def observation_space(config: LBFConfig) -> spaces.Box:
@@ -114,7 +113,7 @@ class Observer:
         self._observer_keys = (np.arange(n) * (width + 2))[:, None]
         self._real = np.ones((width + 2, 3), np.float32)  # 0 for the paddings: their rows are not shifted
         self._real[[food, width + 1]] = 0
-        self._pad_row = np.broadcast_to(_PAD, (1, 1, 3))
+        self._copy_size = 3 * (width + 1)  # the entries of one copy's entities, the padding row included
         # grid: the window offsets in the field padded by the sight radius
         self._padded = (rows + 2 * s, cols + 2 * s)
         side = 2 * s + 1
@@ -129,15 +128,14 @@ class Observer:
         n, width = self.config.players, 3 * (self.config.max_num_food + self.config.players)
         order = np.zeros((num_envs, n, width), np.int64)
         order[:, :, 3 * self.config.max_num_food :] = self._agent_part
-        order += (np.arange(num_envs) * width)[:, None, None]
+        order += (np.arange(num_envs) * self._copy_size)[:, None, None]
         return order[..., self._kept]
 
     def food_order(self, envs: np.ndarray, alive: np.ndarray) -> np.ndarray:
         """``[copies, 1, 3 * food]``: the food part of :meth:`view_order` of copies ``envs`` given which food
         slots are still there (``[copies, food]``): those first, in their row-major order, then the empty ones."""
         slots = np.argsort(~alive, axis=1, kind="stable")
-        width = 3 * (self.config.max_num_food + self.config.players)
-        entries = 3 * slots[..., None] + np.arange(3) + (envs * width)[:, None, None]
+        entries = 3 * slots[..., None] + np.arange(3) + (envs * self._copy_size)[:, None, None]
         return entries.reshape(len(alive), 1, 3 * alive.shape[1])
 
     def __call__(self, game: ForagingGame, envs: Envs) -> np.ndarray:
@@ -145,21 +143,22 @@ class Observer:
         if self.config.grid_observation:
             return self._grid(game, envs)
         if self.full_view:
-            return np.take(game.entities.reshape(-1), game.view_order[envs])
-        entities = game.entities[envs]
-        copies, n, width = len(entities), self.config.players, entities.shape[1]
+            return game.entities.reshape(-1).take(game.view_order[envs])
+        entities = game.entities[envs]  # [copies, entities + the padding row, 3]
+        copies, n = len(entities), self.config.players
+        width = n + self.config.max_num_food
         pos = game.pos[envs]
-        where = entities[:, :, :2].reshape(copies, 1, 2 * width)
-        near = (np.abs(where - np.take(self._centres, pos, axis=0)) <= self.sight).reshape(copies, n, width, 2)
-        seen = near[..., 0] & near[..., 1] & (entities[:, None, :, 2] > 0)  # food still there (agents' levels >= 1)
+        where = entities[:, :width, :2].reshape(copies, 1, 2 * width)
+        near = (np.abs(where - self._centres.take(pos, axis=0)) <= self.sight).reshape(copies, n, width, 2)
+        # within sight, and food still there (agents' levels are >= 1)
+        seen = near[..., 0] & near[..., 1] & (entities[:, None, :width, 2] > 0)
         keys = seen.view(np.int8) * self._key_gap + self._key_hidden  # the key seen or the key hidden
         keys.sort(axis=2)
-        padded = np.concatenate([entities, np.broadcast_to(self._pad_row, (copies, 1, 3))], axis=1)
-        rows = np.take(self._entity_of_key, keys + self._observer_keys)
+        rows = self._entity_of_key.take(keys + self._observer_keys)
         rows += (np.arange(copies) * (width + 1))[:, None, None]
-        out = np.take(padded.reshape(-1, 3), rows, axis=0).reshape(copies, n, 3 * width)
-        shift = np.take(self._corner, pos, axis=0)
-        shift *= np.take(self._real, keys, axis=0).reshape(copies, n, 3 * width)
+        out = entities.reshape(-1, 3).take(rows, axis=0).reshape(copies, n, 3 * width)
+        shift = self._corner.take(pos, axis=0)
+        shift *= self._real.take(keys, axis=0).reshape(copies, n, 3 * width)
         out -= shift
         return out if self._keep is None else out[..., self._keep]
 

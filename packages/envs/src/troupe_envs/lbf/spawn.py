@@ -42,11 +42,7 @@ class Spawner:
         rows, cols = self.rows, self.cols
         #: the cells a food at each cell blocks for the next ones
         self._blocks = [
-            [
-                (r + dr) * cols + c + dc
-                for dr, dc in _BLOCKED_AROUND
-                if 0 <= r + dr < rows and 0 <= c + dc < cols
-            ]
+            [(r + dr) * cols + c + dc for dr, dc in _BLOCKED_AROUND if 0 <= r + dr < rows and 0 <= c + dc < cols]
             for r in range(rows)
             for c in range(cols)
         ]
