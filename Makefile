@@ -22,7 +22,7 @@ $(VENV)/.installed-run: $(BIN)/python packages/envs/pyproject.toml packages/metr
 # plus the test extras and dev tools
 $(VENV)/.installed-test: $(VENV)/.installed-run pyproject.toml
 	$(BIN)/pip install $(PIP_FLAGS) -e "packages/envs[render,test]" -e "packages/metrics[plot,test]" \
-		-e "packages/baselines[test]" "ruff>=0.6" "pytest-xdist>=3"
+		-e "packages/baselines[test,study,ray]" "ruff>=0.6" "pytest-xdist>=3"
 	# mpe2 for the baselines' third-party-env test; --no-deps keeps its pygame-ce off (pygame is here)
 	$(BIN)/pip install $(PIP_FLAGS) --no-deps "mpe2==1.1.1"
 	touch $@

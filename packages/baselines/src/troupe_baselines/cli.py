@@ -15,17 +15,14 @@ written (see :mod:`troupe_baselines.cli_input`).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 import torch as th
 
-import troupe_baselines
 from troupe_baselines import ALGORITHMS
 from troupe_baselines.cli_input import (
     REFUSED,
@@ -42,11 +39,10 @@ from troupe_baselines.cli_input import (
     refuse,
     require_pillow,
 )
-from troupe_baselines.common.base_class import MultiAgentAlgorithm
-from troupe_baselines.common.callbacks import CheckpointCallback, EvalCallback
-from troupe_baselines.common.io import atomic_write, atomic_write_json
-from troupe_baselines.common.logger import LOG_FORMATS, configure_logger
+from troupe_baselines.common.io import atomic_write
+from troupe_baselines.common.logger import LOG_FORMATS
 from troupe_baselines.common.save_util import ModelFileError, load_model
+from troupe_baselines.run_folder import DEFAULT_LOG_FORMATS, TrainingRun, best_and_final, new_run, resumed_run, train
 
 __all__ = ["eval_main", "make_env_factory", "parse_value", "train_main"]
 
@@ -99,15 +95,6 @@ def train_parser() -> argparse.ArgumentParser:
     return p
 
 
-class _Run(NamedTuple):
-    """A checked training run: the model, its env factory, its folder and run.json (nothing is written yet)."""
-
-    model: MultiAgentAlgorithm
-    factory: Callable[[], Any]
-    folder: Path
-    info: dict[str, Any]
-
-
 def train_main(argv: list[str] | None = None) -> int:
     args = train_parser().parse_args(argv)
     th.set_num_threads(args.threads)
@@ -117,39 +104,17 @@ def train_main(argv: list[str] | None = None) -> int:
         return refuse("troupe-train", err)
     if run is None:
         return 0
-    model, factory, run_dir, info = run
-    cls, total, formats = type(model), info["timesteps"], info["log_formats"]
-    args.eval_freq, args.eval_episodes = info["eval_freq"], info["eval_episodes"]
-    args.checkpoint_freq = info["checkpoint_freq"]
-    atomic_write_json(run_dir / "run.json", info)
-    model.set_logger(configure_logger(run_dir, formats, resume_step=model.num_timesteps if args.resume else None))
-    evaluation = EvalCallback(
-        factory(), args.eval_freq, args.eval_episodes, log_path=run_dir, best_model_save_path=run_dir
-    )
-    checkpoints = CheckpointCallback(args.checkpoint_freq, run_dir / "checkpoints")
-    start, start_steps = time.perf_counter(), model.num_timesteps
-    model.learn(
-        max(total - model.num_timesteps, 0),
-        callback=[evaluation, checkpoints],
-        progress_bar=not args.no_progress,
-        reset_num_timesteps=False,
-    )
-    model.save(run_dir / "final_model.zip")
-    if not evaluation.timesteps or evaluation.timesteps[-1] != model.num_timesteps:
-        evaluation.evaluate()
-    atomic_write_json(run_dir / "run.json", {**info, "finished": True, "num_timesteps": model.num_timesteps})
-    elapsed = time.perf_counter() - start
-    results = [float(np.mean(r)) for r in evaluation.results]
+    trained = train(run, progress_bar=not args.no_progress)
+    best, best_step, final = best_and_final(trained)
     print(
-        f"\n{cls.name} on {info['env']} (seed {info['seed']}): {model.num_timesteps} steps, "
-        f"{(model.num_timesteps - start_steps) / max(elapsed, 1e-9):,.0f} steps/s\n"
-        f"best evaluation return {max(results):.3f} at {evaluation.timesteps[int(np.argmax(results))]} steps, "
-        f"final {results[-1]:.3f}\nrun folder: {run_dir}"
+        f"\n{type(run.model).name} on {run.info['env']} (seed {run.info['seed']}): {run.model.num_timesteps} steps, "
+        f"{trained.steps_per_second:,.0f} steps/s\n"
+        f"best evaluation return {best:.3f} at {best_step} steps, final {final:.3f}\nrun folder: {run.folder}"
     )
     return 0
 
 
-def _new_run(args: argparse.Namespace) -> _Run:
+def _new_run(args: argparse.Namespace) -> TrainingRun:
     """A new run of ``--algo`` on ``--env``, checked and built; its folder is only named."""
     for name, value in TRAIN_DEFAULTS.items():
         if getattr(args, name) is None:
@@ -159,69 +124,48 @@ def _new_run(args: argparse.Namespace) -> _Run:
     if args.out.exists() and not args.out.is_dir():
         raise UsageError(f"--out {args.out} is a file; give the folder to make the run folder in")
     formats = log_formats(args.log_formats)
-    cls = ALGORITHMS[args.algo]
-    hyper = hyperparameters(args.config, args.set, cls.config_class)
-    n_envs = cls.config_class(**hyper).n_envs  # checks the values before any env is made
-    factory = make_env_factory(args.env)
-    model = cls([factory for _ in range(n_envs)], seed=args.seed, n_threads=args.threads, **hyper)
+    hyper = hyperparameters(args.config, args.set, ALGORITHMS[args.algo].config_class)
     safe_env = args.env.replace("/", "_").replace(":", "_")
     run_dir = args.out / f"{args.algo}-{safe_env}-seed{args.seed}"
     if run_dir.exists() and any(run_dir.iterdir()):
         run_dir = args.out / f"{run_dir.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    info = {
-        "troupe_baselines_version": troupe_baselines.__version__,
-        "algorithm": cls.name,
-        "env": args.env,
-        "task": args.env,
-        "seed": args.seed,
-        "timesteps": args.timesteps,
-        "eval_freq": args.eval_freq,
-        "eval_episodes": args.eval_episodes,
-        "checkpoint_freq": args.checkpoint_freq,
-        "log_formats": formats,
-        "hyperparameters": dataclasses.asdict(model.config),
-    }
-    return _Run(model, factory, run_dir, info)
+    return new_run(
+        args.algo,
+        args.env,
+        run_dir,
+        timesteps=args.timesteps,
+        seed=args.seed,
+        eval_freq=args.eval_freq,
+        eval_episodes=args.eval_episodes,
+        checkpoint_freq=args.checkpoint_freq,
+        hyperparameters=hyper,
+        log_formats=formats,
+        threads=args.threads,
+    )
 
 
-def _resumed_run(args: argparse.Namespace) -> _Run | None:
+def _resumed_run(args: argparse.Namespace) -> TrainingRun | None:
     """The run in ``--resume``'s folder from its last checkpoint; ``None`` if it finished and no more is asked.
 
     ``--timesteps`` sets a new budget; ``--log-formats`` replaces the run's
     formats; the other settings of run.json may be repeated but not changed.
     """
-    run_dir = args.resume
-    info = read_run_info(run_dir)
+    info = read_run_info(args.resume)
     check_unchanged(args, info)
-    notes = []
-    stored = info.get("log_formats", TRAIN_DEFAULTS["log_formats"].split(","))
-    formats = log_formats(",".join(stored) if args.log_formats is None else args.log_formats)
-    if formats != stored:
-        notes.append(f"logging to {','.join(formats)} (the run logged to {','.join(stored)})")
-    budget = info["timesteps"] if args.timesteps is None else args.timesteps
-    if info.get("finished") and budget <= info["num_timesteps"]:
+    stored = ",".join(info.get("log_formats", DEFAULT_LOG_FORMATS))
+    formats = log_formats(stored if args.log_formats is None else args.log_formats)  # tensorboard still there?
+    notes: list[str] = []
+    run = resumed_run(args.resume, timesteps=args.timesteps, log_formats=formats, threads=args.threads, notes=notes)
+    if run is None:
         print(
-            f"troupe-train: {run_dir} already finished at {info['num_timesteps']} steps; "
+            f"troupe-train: {args.resume} already finished at {info['num_timesteps']} steps; "
             "give --timesteps M to train further",
             file=sys.stderr,
         )
         return None
-    checkpoint = run_dir / "checkpoints" / "last.zip"
-    if not checkpoint.exists():
-        raise UsageError(f"{checkpoint} is missing; nothing to resume (start a new run without --resume)")
-    factory = make_env_factory(info["env"])
-    envs = [factory for _ in range(info["hyperparameters"]["n_envs"])]
-    model = ALGORITHMS[info["algorithm"]].load_checkpoint(checkpoint, env=envs, n_threads=args.threads)
-    if args.timesteps is not None and args.timesteps <= model.num_timesteps:
-        raise UsageError(
-            f"--timesteps {args.timesteps} is not above the {model.num_timesteps} steps that {run_dir} has "
-            "trained; give more to train further"
-        )
-    if budget != info["timesteps"]:
-        notes.append(f"training {run_dir} to {budget} steps (its budget was {info['timesteps']})")
     for note in notes:
         print(f"troupe-train: {note}", file=sys.stderr)
-    return _Run(model, factory, run_dir, {**info, "timesteps": budget, "log_formats": formats, "finished": False})
+    return run
 
 
 def eval_parser() -> argparse.ArgumentParser:

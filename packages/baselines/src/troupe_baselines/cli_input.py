@@ -104,8 +104,16 @@ def parse_value(text: str) -> Any:
 
 
 def hyperparameters(config: str | None, settings: list[str] | None, config_class: type) -> dict[str, Any]:
-    """The hyperparameters of a ``--config`` YAML file and ``--set key=value`` items (these win), by name."""
+    """The hyperparameters of a ``--config`` YAML file (or a named config of ``troupe-study presets``, e.g.
+    ``paper-2021/qmix-lbf``) and ``--set key=value`` items (these win), by name."""
     values: dict[str, Any] = {}
+    if config and not Path(config).exists() and "/" in config and not config.endswith((".yaml", ".yml")):
+        from troupe_baselines.study.presets import named_config_path  # a named config: paper-2021/qmix-lbf
+
+        try:
+            config = str(named_config_path(config))
+        except ValueError as err:
+            raise UsageError(f"--config {config}: no such file, and {err}") from None
     if config:
         import yaml
 

@@ -8,17 +8,29 @@ so the folder can be copied, zipped or served anywhere.
 from __future__ import annotations
 
 import html
+from collections.abc import Callable, Sequence
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import NamedTuple
 
 from troupe_metrics import __version__, tables
 from troupe_metrics.report import TITLES, Report, aggregate_rows, comparison_rows, ranking_rows, run_rows
+from troupe_metrics.runs import Run
 from troupe_metrics.writers import _atomic_write
 
 
-def write_html(report: Report, out: Path, decimals: int = 2) -> Path:
-    """Write ``out/index.html`` after :func:`~troupe_metrics.report.write_report` wrote what it links to."""
-    return _atomic_write(Path(out) / "index.html", render(report, decimals))
+class Section(NamedTuple):
+    """A section that a caller adds to the page, before its tables: ``body`` is HTML, written by the caller."""
+
+    anchor: str
+    title: str
+    body: str
+
+
+def write_html(report: Report, out: Path, decimals: int = 2, **page: object) -> Path:
+    """Write ``out/index.html`` after :func:`~troupe_metrics.report.write_report` wrote what it links to;
+    ``page`` takes :func:`render`'s keyword arguments."""
+    return _atomic_write(Path(out) / "index.html", render(report, decimals, **page))  # type: ignore[arg-type]
 
 
 STYLE = """
@@ -34,22 +46,35 @@ code { background: #f3f3f3; padding: 0 0.2rem; }
 """
 
 
-def render(report: Report, decimals: int = 2) -> str:
-    """The page for ``report`` (its figures must already be written beside it)."""
+def render(
+    report: Report,
+    decimals: int = 2,
+    *,
+    title: str = "troupe-metrics report",
+    sections: Sequence[Section] = (),
+    run_link: Callable[[Run], str | None] | None = None,
+) -> str:
+    """The page for ``report`` (its figures must already be written beside it).
+
+    A tool that builds on troupe-metrics (troupe-study) gives its own
+    ``title``, its ``sections`` (placed before the tables, listed in the
+    contents) and ``run_link(run)``: the address that a run's source links to
+    (``None`` for none).
+    """
     e = html.escape
     runs = report.runs
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en">',
         '<head><meta charset="utf-8"><meta name="viewport" content="width=device-width, initial-scale=1">',
-        f"<title>troupe-metrics report: {e(report.metric)}</title>",
+        f"<title>{e(title)}: {e(report.metric)}</title>",
         f"<style>{STYLE}</style></head>",
         "<body>",
-        "<h1>troupe-metrics report</h1>",
+        f"<h1>{e(title)}</h1>",
         f"<p>{len(runs)} runs: {len(runs.algorithms)} algorithms x {len(runs.tasks)} tasks, curve "
         f"<code>{e(report.metric)}</code>. Written by troupe-metrics {e(__version__)} on "
         f"{datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC.</p>",
-        _contents(report),
+        _contents(report, sections),
     ]
     if report.notes or report.dropped:
         parts.append('<h2 id="notes">Notes on the input</h2><ul class="notes">')
@@ -59,6 +84,8 @@ def render(report: Report, decimals: int = 2) -> str:
             parts.append("</ul></li>")
         parts += [f"<li>{e(note)}</li>" for note in report.notes]
         parts.append("</ul>")
+    for section in sections:
+        parts += [f'<h2 id="{e(section.anchor)}">{e(section.title)}</h2>', section.body]
     parts.append('<h2 id="tables">Tables</h2>')
     for name, estimates in (("max_returns", report.maximum), ("average_returns", report.average)):
         parts.append(f'<h3 id="{name}">{e(TITLES[name])}</h3>')
@@ -88,14 +115,21 @@ def render(report: Report, decimals: int = 2) -> str:
                 f'<figcaption>{e(caption)} (<a href="{e(pdf)}">PDF</a>)</figcaption></figure>'
             )
     parts.append(f'<h2 id="runs">Runs read ({len(runs)})</h2>')
-    parts.append(tables.html_grid(*run_rows(runs, report.metric)))
+    header, rows = run_rows(runs, report.metric)
+    links = {}
+    if run_link is not None:
+        for i, run in enumerate(runs):
+            address = run_link(run)
+            if address is not None:
+                links[i, len(header) - 1] = address
+    parts.append(tables.html_grid(header, rows, links=links))
     parts.append('<p>Their curves: <a href="runs.csv">runs.csv</a>.</p>')
     parts += ["</body>", "</html>"]
     return "\n".join(parts) + "\n"
 
 
-def _contents(report: Report) -> str:
-    links = [("tables", "tables")]
+def _contents(report: Report, sections: Sequence[Section]) -> str:
+    links = [(s.anchor, s.title) for s in sections] + [("tables", "tables")]
     if report.notes or report.dropped:
         links.insert(0, ("notes", "notes on the input"))
     if report.figures:

@@ -76,14 +76,22 @@ def markdown_grid(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def html_grid(header: Sequence[str], rows: Sequence[Sequence[str]], bold: set[tuple[int, int]] = frozenset()) -> str:
-    """An HTML ``<table>`` of plain cells (escaped); ``bold`` holds ``(row, column)`` of cells to strengthen."""
+def html_grid(
+    header: Sequence[str],
+    rows: Sequence[Sequence[str]],
+    bold: set[tuple[int, int]] = frozenset(),
+    links: Mapping[tuple[int, int], str] | None = None,
+) -> str:
+    """An HTML ``<table>`` of plain cells (escaped); ``bold`` holds ``(row, column)`` of cells to strengthen,
+    ``links`` maps ``(row, column)`` to the address that cell links to."""
     out = ["<table>", "<thead><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr></thead>"]
     out.append("<tbody>")
     for i, row in enumerate(rows):
         cells = []
         for j, text in enumerate(row):
             inner = html.escape(str(text))
+            if links and (i, j) in links:
+                inner = f'<a href="{html.escape(links[i, j])}">{inner}</a>'
             cells.append(f"<td><strong>{inner}</strong></td>" if (i, j) in bold else f"<td>{inner}</td>")
         out.append("<tr>" + "".join(cells) + "</tr>")
     out += ["</tbody>", "</table>"]

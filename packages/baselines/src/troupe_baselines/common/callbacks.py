@@ -8,6 +8,7 @@ of :class:`EvalCallback`.  Frequencies count environment steps.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +32,9 @@ class EvalCallback(EventCallback):
     ``eval/win_rate`` when the env reports ``battle_won``; appends to
     ``<log_path>/evaluations.npz`` (SB3's layout: ``timesteps``, ``results``,
     ``ep_lengths``, plus ``win_rates``) and saves ``best_model.zip`` to
-    ``best_model_save_path`` on a new best mean.
+    ``best_model_save_path`` on a new best mean, and the model of every
+    evaluation as ``model_<steps>.zip`` to ``models_save_path`` (the paper's
+    protocol re-evaluates the models of one chosen step).
     """
 
     def __init__(
@@ -44,6 +47,7 @@ class EvalCallback(EventCallback):
         callback_on_new_best: BaseCallback | None = None,
         eval_at_start: bool = True,
         verbose: int = 0,
+        models_save_path: str | os.PathLike[str] | None = None,
     ) -> None:
         super().__init__(callback_on_new_best, verbose=verbose)
         self.eval_env = eval_env
@@ -53,6 +57,7 @@ class EvalCallback(EventCallback):
         self.log_path = None if log_path is None else Path(log_path)
         self.best_model_save_path = None if best_model_save_path is None else Path(best_model_save_path)
         self.eval_at_start = eval_at_start
+        self.models_save_path = None if models_save_path is None else Path(models_save_path)
         self.best_mean_reward = -np.inf
         self.last_mean_reward = -np.inf
         self.timesteps: list[int] = []
@@ -66,6 +71,8 @@ class EvalCallback(EventCallback):
             limit = self.model.spaces.episode_limit
             n_envs = self.model.config.n_envs
             self.eval_env = adapt(self.eval_env, limit, n_envs, with_state=False, training=False)
+        if self.models_save_path is not None:
+            remove_stale_temporaries(self.models_save_path)  # of a write that a kill interrupted
         saved = restored_callback_state(self.model, self)
         if saved is not None:  # a resumed run: go on from the checkpoint, forget evaluations made after it
             self.load_checkpoint_state(saved)
@@ -127,6 +134,8 @@ class EvalCallback(EventCallback):
             print(f"eval at {step} steps: team return {mean:.3f} +- {std:.3f}")
         if self.log_path is not None:
             self._write()
+        if self.models_save_path is not None:
+            self.model.save(self.models_save_path / f"model_{step}.zip")
         keep_going = True
         if mean > self.best_mean_reward:
             self.best_mean_reward = mean
@@ -151,13 +160,22 @@ class CheckpointCallback(BaseCallback):
     """Every ``save_freq`` steps, a resumable snapshot (model, buffer, RNG states) in ``save_path``.
 
     ``last.zip`` is always the newest; with ``keep_all`` each snapshot also
-    stays as ``model_<steps>.zip``.
+    stays as ``model_<steps>.zip``.  ``on_save(path)`` is called after each
+    snapshot is written.
     """
 
-    def __init__(self, save_freq: int, save_path: str | os.PathLike[str], keep_all: bool = False, verbose: int = 0):
+    def __init__(
+        self,
+        save_freq: int,
+        save_path: str | os.PathLike[str],
+        keep_all: bool = False,
+        verbose: int = 0,
+        on_save: Callable[[Path], None] | None = None,
+    ):
         super().__init__(verbose)
         check_count("save_freq (steps; 0: only at the end)", save_freq, ge=0)
         self.save_freq, self.save_path, self.keep_all = save_freq, Path(save_path), keep_all
+        self.on_save = on_save
         self._last_step = 0
 
     def _init_callback(self) -> None:
@@ -180,4 +198,6 @@ class CheckpointCallback(BaseCallback):
             self.model.save_checkpoint(self.save_path / f"model_{self.model.num_timesteps}.zip")
         if self.verbose:
             print(f"checkpoint at {self.model.num_timesteps} steps: {path}")
+        if self.on_save is not None:
+            self.on_save(path)
         return path

@@ -1,0 +1,116 @@
+"""The run plan: every (task, algorithm, configuration, seed) of a study, with its budget and schedule.
+
+A study with ``search`` has two stages: the search runs every configuration of
+each family's grid on that family's tuning task, then the final stage runs the
+configuration selected per (algorithm, family) on every task of the family.
+Without ``search`` there is the final stage only, over every configuration.
+Each run's folder is ``<stage>/<task>/<algorithm>/<config>/seed<n>`` in the
+study folder (``runs/`` for the final stage, ``search/`` for the search).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from troupe_baselines.study.configs import resolve
+from troupe_baselines.study.spec import StudySpec, family_of
+
+
+@dataclasses.dataclass(frozen=True)
+class PlannedRun:
+    """One training run of the study."""
+
+    stage: str  # "search" or "final"
+    task: str
+    label: str  # the algorithm's label in the study (qmix, qmix-ns, ...)
+    algorithm: str  # its troupe_baselines name
+    config: str
+    hyperparameters: dict[str, Any]
+    seed: int
+    timesteps: int
+    eval_freq: int
+    eval_episodes: int
+    checkpoint_freq: int
+    keep_models: bool
+
+    @property
+    def run_id(self) -> str:
+        stage = "search" if self.stage == "search" else "runs"
+        task = self.task.replace("/", "_").replace(":", "_")
+        return f"{stage}/{task}/{self.label}/{self.config}/seed{self.seed}"
+
+    def to_json(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> PlannedRun:
+        return cls(**data)
+
+
+def budget(spec: StudySpec, label: str, task: str) -> int:
+    """The training steps of ``label`` on ``task``: its kind's budget, or its family's where given."""
+    kind = "off_policy" if spec.algorithm(label).off_policy else "on_policy"
+    return spec.budget["family"].get(family_of(task), {}).get(kind, spec.budget[kind])
+
+
+def _run(spec: StudySpec, stage: str, task: str, label: str, config: str, hyper: dict, seed: int) -> PlannedRun:
+    steps = budget(spec, label, task)
+    return PlannedRun(
+        stage=stage,
+        task=task,
+        label=label,
+        algorithm=spec.algorithm(label).algorithm,
+        config=config,
+        hyperparameters=hyper,
+        seed=seed,
+        timesteps=steps,
+        eval_freq=max(steps // spec.evaluations, 1),
+        eval_episodes=spec.eval_episodes,
+        checkpoint_freq=max(steps // spec.checkpoints, 1),
+        keep_models=spec.reevaluation_episodes > 0,
+    )
+
+
+def search_runs(spec: StudySpec) -> list[PlannedRun]:
+    """The search stage: every configuration on each family's tuning task (none without ``search``)."""
+    if spec.search is None:
+        return []
+    families = {family_of(t) for t in spec.tasks}
+    out = []
+    for family, task in spec.search["tasks"].items():
+        if family not in families:
+            continue
+        for algo in spec.algorithms:
+            for name, hyper in resolve(spec, algo.label, family):
+                out += [_run(spec, "search", task, algo.label, name, hyper, s) for s in spec.search["seeds"]]
+    return out
+
+
+def final_runs(spec: StudySpec, selected: dict[tuple[str, str], tuple[str, dict]] | None = None) -> list[PlannedRun]:
+    """The final stage: each task with every configuration, or with ``selected[(label, family)]`` after a search.
+
+    Before the search has selected (``selected`` None in a study with a
+    search), a family's runs are counted with its first configuration, for the
+    dry run's totals.
+    """
+    out = []
+    for task in spec.tasks:
+        family = family_of(task)
+        for algo in spec.algorithms:
+            configs = resolve(spec, algo.label, family)
+            if spec.search is not None and family in spec.search["tasks"]:
+                if selected is None:
+                    configs = configs[:1]
+                else:  # a pair whose search runs all failed has nothing selected, and no final runs
+                    configs = [selected[(algo.label, family)]] if (algo.label, family) in selected else []
+            for name, hyper in configs:
+                out += [_run(spec, "final", task, algo.label, name, hyper, s) for s in spec.seeds]
+    return out
+
+
+def longest_first(runs: list[PlannedRun], speeds: dict[tuple[str, str], float]) -> list[PlannedRun]:
+    """``runs`` ordered by their estimated CPU time, longest first (ties in plan order)."""
+    from troupe_baselines.study.estimate import cpu_seconds
+
+    return sorted(runs, key=lambda r: -cpu_seconds(r, speeds))

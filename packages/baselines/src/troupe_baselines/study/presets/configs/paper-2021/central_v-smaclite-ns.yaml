@@ -1,0 +1,9 @@
+# MAA2C without parameter sharing, SMAC: Table 23 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 128
+learning_rate: 0.0005
+standardise_rewards: true
+use_rnn: false
+target_update_interval: 0.01
+entropy_coef: 0.01
+q_nstep: 5
+share_parameters: false

@@ -1,0 +1,10 @@
+# COMA without parameter sharing, Matrix: Table 21 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 128
+learning_rate: 0.0003
+standardise_rewards: true
+use_rnn: false
+target_update_interval: 0.01
+entropy_coef: 0.01
+q_nstep: 10
+td_lambda: null  # the 2021 paper tuned COMA's n-step targets
+share_parameters: false

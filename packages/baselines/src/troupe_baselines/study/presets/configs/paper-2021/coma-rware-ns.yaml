@@ -1,0 +1,10 @@
+# COMA without parameter sharing, RWARE: Table 21 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 64
+learning_rate: 0.0005
+standardise_rewards: false
+use_rnn: false
+target_update_interval: 0.01
+entropy_coef: 0.01
+q_nstep: 5
+td_lambda: null  # the 2021 paper tuned COMA's n-step targets
+share_parameters: false

@@ -1,0 +1,9 @@
+# COMA with parameter sharing, SMAC: Table 20 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 128
+learning_rate: 0.0005
+standardise_rewards: true
+use_rnn: false
+target_update_interval: 0.01
+entropy_coef: 0.01
+q_nstep: 5
+td_lambda: null  # the 2021 paper tuned COMA's n-step targets

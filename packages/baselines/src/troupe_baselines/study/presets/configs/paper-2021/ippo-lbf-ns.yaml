@@ -1,0 +1,9 @@
+# IPPO without parameter sharing, LBF: Table 17 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 128
+learning_rate: 0.0001
+standardise_rewards: false
+use_rnn: true
+target_update_interval: 200
+entropy_coef: 0.001
+q_nstep: 5
+share_parameters: false

@@ -1,0 +1,8 @@
+# IPPO with parameter sharing, LBF: Table 16 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 128
+learning_rate: 0.0003
+standardise_rewards: false
+use_rnn: false
+target_update_interval: 200
+entropy_coef: 0.001
+q_nstep: 5

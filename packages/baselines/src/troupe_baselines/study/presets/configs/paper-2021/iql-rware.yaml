@@ -1,0 +1,8 @@
+# IQL with parameter sharing, RWARE: Table 12 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 64
+learning_rate: 0.0005
+standardise_rewards: true
+use_rnn: false
+evaluation_epsilon: 0.05
+epsilon_anneal_time: 50000
+target_update_interval: 0.01

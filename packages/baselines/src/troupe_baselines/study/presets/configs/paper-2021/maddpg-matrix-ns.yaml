@@ -1,0 +1,8 @@
+# MADDPG without parameter sharing, Matrix: Table 19 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 128
+learning_rate: 0.0005
+standardise_rewards: true
+use_rnn: false
+target_update_interval: 200
+actor_reg: 0.001
+share_parameters: false

@@ -1,0 +1,7 @@
+# MADDPG with parameter sharing, Matrix: Table 18 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 128
+learning_rate: 0.0003
+standardise_rewards: true
+use_rnn: false
+target_update_interval: 200
+actor_reg: 0.001

@@ -1,0 +1,7 @@
+# MADDPG with parameter sharing, RWARE: Table 18 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 64
+learning_rate: 0.0005
+standardise_rewards: false
+use_rnn: false
+target_update_interval: 0.01
+actor_reg: 0.001

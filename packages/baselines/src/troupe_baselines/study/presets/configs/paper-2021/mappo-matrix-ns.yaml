@@ -1,0 +1,9 @@
+# MAPPO without parameter sharing, Matrix: Table 25 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 64
+learning_rate: 0.0005
+standardise_rewards: true
+use_rnn: false
+target_update_interval: 0.01
+entropy_coef: 0.001
+q_nstep: 5
+share_parameters: false

@@ -1,0 +1,9 @@
+# QMIX without parameter sharing, LBF: Table 29 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 64
+learning_rate: 0.0001
+standardise_rewards: true
+use_rnn: true
+evaluation_epsilon: 0.05
+epsilon_anneal_time: 50000
+target_update_interval: 0.01
+share_parameters: false

@@ -1,0 +1,9 @@
+# QMIX without parameter sharing, MPE: Table 29 of the 2021 paper (arXiv 2006.07869v4)
+hidden_dim: 128
+learning_rate: 0.0003
+standardise_rewards: true
+use_rnn: true
+evaluation_epsilon: 0.0
+epsilon_anneal_time: 200000
+target_update_interval: 0.01
+share_parameters: false

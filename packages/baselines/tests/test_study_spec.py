@@ -1,0 +1,150 @@
+"""Study files: refused with one line naming the key and line before anything runs; presets; the plan."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+import pytest
+
+from troupe_baselines.study import Study, StudyError
+from troupe_baselines.study.cli import main
+from troupe_baselines.study.presets import config_names, named_config, preset_names
+from troupe_baselines.study.report import paper_values
+
+SHARED = Path(__file__).resolve().parents[3] / ".." / "shared" / "reference"
+
+GOOD = """\
+name: t
+tasks: [lbf/8x8-2p-3f-v0, mpe/spread-v0]
+algorithms: [vdn, {name: ia2c-ns, algorithm: ia2c, set: {share_parameters: false}}]
+seeds: [0, 3]
+budget: {off_policy: 1000, on_policy: 4000, family: {mpe: {on_policy: 8000}}}
+evaluation: {evaluations: 4, episodes: 2}
+configs:
+  vdn:
+    base: {batch_size: 8}
+    grid: {set: {batch_size: 8}, grid: {learning_rate: [1e-4, 3.0e-4], hidden_dim: [32, 64]}}
+  ia2c-ns:
+    paper: {use: paper-2021/ia2c-lbf-ns, family: {mpe: {use: paper-2021/ia2c-mpe-ns}}}
+"""
+
+
+def refused(tmp_path: Path, text: str, capsys) -> str:
+    path = tmp_path / "study.yaml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 2
+    assert not out.exists()  # refused before anything was written
+    err = capsys.readouterr().err
+    assert err.startswith("troupe-study: ") and err.count("\n") == 1, err
+    return err
+
+
+@pytest.mark.parametrize(
+    "change, expected",
+    [
+        (("seeds: [0, 3]", "seeds: [0, 3]\nsedes: 2"), "line 5: a study file has no key 'sedes'"),
+        (("mpe/spread-v0", "mpe/sprad-v0"), "line 2: task 'mpe/sprad-v0'"),
+        (("algorithms: [vdn,", "algorithms: [vdnn,"), "line 3: unknown algorithm 'vdnn'"),
+        (("base: {batch_size: 8}", "base: {batch_sise: 8}"), "did you mean 'batch_size'?"),
+        (
+            ("base: {batch_size: 8}", "base: {batch_size: -8}"),
+            "line 9: configs.vdn.base on lbf: VDNConfig.batch_size must be an integer >= 1",
+        ),
+        (
+            ("use: paper-2021/ia2c-lbf-ns", "use: paper-2021/ia2c-lbf-nz"),
+            "unknown named config 'paper-2021/ia2c-lbf-nz'",
+        ),
+        (("episodes: 2", "episodes: 0"), "line 6: evaluation.episodes must be an integer >= 1"),
+        (("  vdn:\n", "  qmix:\n"), "line 8: configs names 'qmix', which is not among the study's algorithms"),
+        (("budget: {off_policy: 1000, ", "budget: {"), "budget has no off_policy"),
+        (("grid: {learning_rate", "grid: {learning_rate: [], x"), "line 10: configs.vdn.grid: grid.learning_rate must"),
+        (("seeds: [0, 3]", "seeds: [0, 3"), "not valid YAML"),
+    ],
+)
+def test_a_bad_study_file_is_refused_naming_the_key_and_line(tmp_path, capsys, change, expected):
+    assert change[0] in GOOD
+    assert expected in refused(tmp_path, GOOD.replace(*change, 1), capsys)
+
+
+def test_the_plan_expands_tasks_algorithms_configs_grids_and_seeds():
+    study = Study.from_file(_write(GOOD))
+    plan = study.plan()
+    # vdn: (1 + 2x2 grid) configs x 2 tasks x 2 seeds; ia2c-ns: 1 config x 2 tasks x 2 seeds
+    assert len(plan) == 5 * 2 * 2 + 1 * 2 * 2
+    grid = {r.config: r.hyperparameters for r in plan if r.label == "vdn" and r.task == "mpe/spread-v0"}
+    assert grid["grid-000"] == {"batch_size": 8, "hidden_dim": 32, "learning_rate": 1e-4}
+    assert grid["grid-003"] == {"batch_size": 8, "hidden_dim": 64, "learning_rate": 3e-4}
+    ia2c = {r.task: r for r in plan if r.label == "ia2c-ns"}
+    assert ia2c["mpe/spread-v0"].hyperparameters == {
+        **named_config("paper-2021/ia2c-mpe-ns"),
+        "share_parameters": False,
+    }
+    assert ia2c["lbf/8x8-2p-3f-v0"].hyperparameters["use_rnn"] is True  # Table 15, LBF: GRU
+    assert (ia2c["mpe/spread-v0"].timesteps, ia2c["lbf/8x8-2p-3f-v0"].timesteps) == (8000, 4000)
+    assert ia2c["mpe/spread-v0"].eval_freq == 2000 and {r.seed for r in plan} == {0, 3}
+    assert len({r.run_id for r in plan}) == len(plan)
+    narrowed = Study.from_file(_write(GOOD), tasks=["mpe/spread-v0"], algorithms=["vdn"], seeds=[3]).plan()
+    assert len(narrowed) == 5 and {(r.task, r.label, r.seed) for r in narrowed} == {("mpe/spread-v0", "vdn", 3)}
+    with pytest.raises(StudyError, match="the study has no algorithm 'qmix'"):
+        Study.from_file(_write(GOOD), algorithms=["qmix"])
+
+
+def test_the_python_api_takes_the_file_keys():
+    study = Study(tasks=["lbf/8x8-2p-3f-v0"], algorithms=["iql"], seeds=1, budget={"off_policy": 10, "on_policy": 10})
+    (run,) = study.plan()
+    assert (run.algorithm, run.config, run.timesteps, run.eval_episodes) == ("iql", "default", 10, 100)
+    with pytest.raises(StudyError, match=r"Study\(\.\.\.\): a study file has no key 'seed'"):
+        Study(tasks=["lbf/8x8-2p-3f-v0"], algorithms=["iql"], seed=1)
+
+
+def test_presets_load_and_the_paper_presets_have_the_papers_size(capsys):
+    assert {"smoke", "paper-2020", "paper-2021", "paper-2021-search"} <= set(preset_names())
+    p2020 = Study.preset("paper-2020")
+    assert len(p2020.spec.tasks) == 17 and len(p2020.spec.algorithms) == 7 and len(p2020.spec.seeds) == 10
+    assert len(p2020.plan()) == 17 * 7 * 10 and p2020.spec.reevaluation_episodes == 1000
+    assert {r.timesteps for r in p2020.plan()} == {2_000_000, 20_000_000}
+    p2021 = Study.preset("paper-2021")
+    assert len(p2021.spec.algorithms) == 18 and len(p2021.spec.seeds) == 5  # nine, with and without sharing
+    assert {r.timesteps for r in p2021.plan() if r.task.startswith("rware")} == {4_000_000, 40_000_000}
+    assert {r.eval_freq for r in p2021.plan() if r.task.startswith("lbf")} == {50_000, 500_000}
+    assert main(["run", "--preset", "paper-2020", "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "in all: 1,190 runs" in out and "CPU-hours" in out
+
+
+def test_the_2021_named_configs_are_tables_12_to_29():
+    text = (SHARED / "hyperparameters.md").read_text()
+    rows = list(csv.DictReader(io.StringIO(text.split("## 7. All selected values as CSV")[1].split("```")[1].strip())))
+    names = {"MAA2C": "central_v", "SMAC": "smaclite"}
+    assert len(rows) == 90 and len(config_names()) == 90
+    for row in rows:
+        algo, family = names.get(row["alg"], row["alg"].lower()), names.get(row["env"], row["env"].lower())
+        config = named_config(f"paper-2021/{algo}-{family}{'-ns' if row['sharing'] == 'NS' else ''}")
+        assert config["hidden_dim"] == int(row["hidden_dim"]) and config["learning_rate"] == float(row["lr"])
+        assert config["use_rnn"] == (row["network"] == "GRU")
+        assert config["standardise_rewards"] == (row["reward_std"] == "True")
+        assert config["target_update_interval"] == float(row["target_update"].split(":")[-1])
+        assert config.get("share_parameters", True) == (row["sharing"] == "PS")
+        columns = {"eval_epsilon": "evaluation_epsilon", "epsilon_anneal": "epsilon_anneal_time", "n_step": "q_nstep"}
+        for column in ("eval_epsilon", "epsilon_anneal", "entropy_coef", "n_step", "actor_reg"):
+            key = columns.get(column, column)
+            assert config.get(key) == (None if row[column] == "-" else float(row[column])), (row, key)
+
+
+def test_table_3_of_the_2020_paper_is_shipped():
+    values = paper_values()
+    assert len(values) == 17 * 7
+    assert values[("lbf/8x8-2p-3f-v0", "qmix")] == ("return", 0.99, 0.01)
+    assert values[("mpe/spread-v0", "maddpg")] == ("return", -383.56, 8.15)
+    assert values[("smaclite/3s5z-v0", "qmix")] == ("win_rate", 0.95, 0.03)
+
+
+def _write(text: str) -> Path:
+    import tempfile
+
+    path = Path(tempfile.mkdtemp()) / "study.yaml"
+    path.write_text(text)
+    return path
