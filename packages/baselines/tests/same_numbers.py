@@ -2,7 +2,12 @@
 
 ``tests/data/same_numbers.json`` holds the digests the code gave before the
 restructuring of issue 15 (recorded with ``python tests/same_numbers.py``); the
-test asserts that the code still trains to bit-identical numbers.  Each case is
+test asserts that the code still trains to bit-identical numbers.  The
+on-policy cases with several envs were re-recorded once since, on purpose,
+when collection became one path over auto-resetting copies (issue 19): a copy
+whose episode ends no longer waits for the others but plays on, and its next
+episode's first steps are trained on as a piece; the off-policy cases and the
+collections of one env did not change.  Each case is
 a short run on a small LBF (or MPE) task with a fixed seed, long enough for
 several updates, in whole-episode and segment or recurrent variants.
 """
@@ -67,8 +72,10 @@ def train(name: str) -> dict[str, str]:
     return digests
 
 
-if __name__ == "__main__":
+if __name__ == "__main__":  # python tests/same_numbers.py [CASE ...]: re-record those cases (default: all)
     th.set_num_threads(1)
     FIXTURE.parent.mkdir(exist_ok=True)
-    FIXTURE.write_text(json.dumps({name: train(name) for name in CASES}, indent=1, sort_keys=True) + "\n")
+    recorded = json.loads(FIXTURE.read_text()) if FIXTURE.exists() else {}
+    recorded.update({name: train(name) for name in sys.argv[1:] or CASES})
+    FIXTURE.write_text(json.dumps(recorded, indent=1, sort_keys=True) + "\n")
     print(f"wrote {FIXTURE}", file=sys.stderr)

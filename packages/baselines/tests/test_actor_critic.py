@@ -1,6 +1,5 @@
 """IA2C, Central-V, IPPO, MAPPO, COMA and MADDPG: targets, estimators, I/O, determinism, resume, masks."""
 
-import itertools
 import zipfile
 
 import numpy as np
@@ -181,8 +180,9 @@ def test_same_seed_same_training(cls):
 # ---------------------------------------------------------------- resuming
 @pytest.mark.parametrize("cls", ALL)
 def test_resumed_training_continues_exactly(cls, tmp_path):
-    straight = small(cls, seed=3)
-    straight.learn(1200)
+    straight = small(cls, seed=3)  # the uninterrupted run, with the same checkpoint (it ends open episodes)
+    straight.learn(600, callback=CheckpointCallback(10**9, tmp_path / "straight"))
+    straight.learn(1200 - straight.num_timesteps, reset_num_timesteps=False)
     first = small(cls, seed=3)
     first.learn(600, callback=CheckpointCallback(10**9, tmp_path))
     envs = small_lbf() if cls is MADDPG else [small_lbf, small_lbf]
@@ -286,29 +286,35 @@ def spread():
 @pytest.mark.parametrize("share_parameters", [True, False])
 def test_segments_continue_the_episodes_and_carry_the_gru_state(share_parameters):
     model = small(IA2C, spread, use_rnn=True, rollout_steps=5, share_parameters=share_parameters)
-    pieces = [model._collect("explore", segment=5) for _ in range(3)]  # 5 + 5 + 2 steps of one episode
-    assert [p.lengths.tolist() for p in pieces] == [[5, 5], [5, 5], [2, 2]]
-    assert [p.finished.tolist() for p in pieces] == [[False, False], [False, False], [True, True]]
-    for before, after in itertools.pairwise(pieces):
-        np.testing.assert_array_equal(after.batch.obs[:, 0], before.batch.obs[:, -1])
-    whole_obs = np.concatenate([p.batch.obs[:, :-1] for p in pieces] + [pieces[-1].batch.obs[:, -1:]], axis=1)
+    pieces = [model._collect("explore", segment=5) for _ in range(3)]  # 5 + 5 + 2 steps of one episode, then 3
+    assert [p.lengths.tolist() for p in pieces] == [[5, 5], [5, 5], [2, 2, 3, 3]]
+    assert [p.finished.tolist() for p in pieces] == [[False, False], [False, False], [True, True, False, False]]
+    assert pieces[2].copies.tolist() == [0, 1, 0, 1]  # no copy waits: the next episode's first 3 steps
+    first, second, third = pieces[0].batch.obs, pieces[1].batch.obs, pieces[2].batch.obs[:2, :3]
+    np.testing.assert_array_equal(second[:, 0], first[:, -1])
+    np.testing.assert_array_equal(third[:, 0], second[:, -1])
+    whole_obs = np.concatenate([first[:, :-1], second[:, :-1], third], axis=1)
     with th.no_grad():
         whole = model.policy.forward_sequence(th.as_tensor(whole_obs))
         for k, piece in enumerate(pieces):
-            part = model.policy.forward_sequence(th.as_tensor(piece.batch.obs), th.as_tensor(piece.initial_hidden))
-            th.testing.assert_close(part, whole[:, 5 * k : 5 * k + piece.batch.obs.shape[1]])
+            rows = slice(0, 2)  # the first episode's rows
+            obs = th.as_tensor(piece.batch.obs[rows, : piece.lengths[0] + 1])
+            part = model.policy.forward_sequence(obs, th.as_tensor(piece.initial_hidden[rows]))
+            th.testing.assert_close(part, whole[:, 5 * k : 5 * k + obs.shape[1]])
     assert not np.any(pieces[0].initial_hidden) and np.any(pieces[1].initial_hidden)
-    returns = sum(p.returns for p in pieces)
-    np.testing.assert_allclose(pieces[-1].episode_returns, returns, rtol=1e-6)
-    fourth = model._collect("explore", segment=5)  # the finished envs were reset
-    assert not np.any(fourth.initial_hidden) and fourth.lengths.tolist() == [5, 5]
+    assert not np.any(pieces[2].initial_hidden[2:])  # the new episodes start from a zero state
+    returns = pieces[0].returns + pieces[1].returns + pieces[2].returns[:2]
+    np.testing.assert_allclose(pieces[2].episode_returns, returns, rtol=1e-6)
+    fourth = model._collect("explore", segment=5)  # the new episodes go on, with their GRU state
+    assert fourth.lengths.tolist() == [5, 5] and np.any(fourth.initial_hidden)
+    np.testing.assert_array_equal(fourth.batch.obs[:, 0], pieces[2].batch.obs[2:, 3])
 
 
 def test_learning_in_segments_counts_finished_episodes_only():
     model = small(IA2C, spread, rollout_steps=5)
-    model.learn(2 * 12 * 3 + 2 * 5)  # three whole episodes per env and one segment of the fourth
-    assert model.num_timesteps == 82 and model.n_updates == 10  # 5 + 5 + 2 steps per episode, then 5
-    assert model.n_episodes == 6 and len(model.ep_returns) == 6
+    model.learn(2 * 12 * 3 + 2 * 5)  # 82 steps: nine segments of 5 steps in each of 2 envs
+    assert model.num_timesteps == 90 and model.n_updates == 9
+    assert model.n_episodes == 6 and len(model.ep_returns) == 6  # 45 steps per env: three 12-step episodes
 
 
 def test_segment_training_is_deterministic():
@@ -333,8 +339,10 @@ def test_resumed_segment_training_starts_the_episodes_afresh(tmp_path):
     first.learn(20, callback=CheckpointCallback(10**9, tmp_path))  # stops 10 steps into the first episodes
     resumed = IA2C.load_checkpoint(tmp_path / "last.zip", env=[spread, spread])
     assert resumed.config.rollout_steps == 5 and resumed.num_timesteps == 20
-    resumed.learn(2 * 12, reset_num_timesteps=False)  # one whole new episode per env: 5 + 5 + 2 steps
-    assert resumed.num_timesteps == 44 and resumed.n_episodes == 2
+    resumed.learn(2 * 10, reset_num_timesteps=False)  # 10 steps per env: the new 12-step episodes go on
+    assert resumed.num_timesteps == 40 and resumed.n_episodes == 0
+    resumed.learn(2 * 5, reset_num_timesteps=False)  # and end after 12
+    assert resumed.num_timesteps == 50 and resumed.n_episodes == 2
 
 
 def test_the_state_is_computed_only_where_training_reads_it(tmp_path):

@@ -79,11 +79,14 @@ def test_adapter_pads_observations_and_actions_and_masks():
     np.testing.assert_array_equal(obs[0, 1], [0.5, 0.5, 0.0])
     np.testing.assert_array_equal(state[0], obs[0].reshape(-1))
     for t in range(6):
-        obs, state, avail, _reward, term, trunc, _ = adapter.step(np.array([[1, 1]]))
+        step = adapter.step(np.array([[1, 1]]))
         if t >= 2:  # b has left: zeros, and only the no-op
-            np.testing.assert_array_equal(obs[0, 1], 0)
-            np.testing.assert_array_equal(avail[0, 1], [1, 0, 0, 0])
-    assert trunc[0] and not term[0] and not adapter.running[0]
+            np.testing.assert_array_equal(step.obs[0, 1], 0)
+            np.testing.assert_array_equal(step.avail[0, 1], [1, 0, 0, 0])
+    assert step.truncated[0] and not step.terminated[0]
+    obs, _state, avail = adapter.reset(copies=np.array([0]))  # the next episode: b is back
+    np.testing.assert_array_equal(obs[0, 1], [0.5, 0.5, 0.0])
+    np.testing.assert_array_equal(avail[0], [[0, 1, 1, 0], [1, 1, 0, 0]])
 
 
 def test_adapter_uses_state_and_keeps_each_agents_reward():
@@ -95,7 +98,7 @@ def test_adapter_uses_state_and_keeps_each_agents_reward():
     twin = troupe_envs.make("mpe/adversary-v0")
     twin.reset(seed=0)
     _, rewards, *_ = twin.step(dict.fromkeys(twin.agents, 0))
-    *_, reward, _, _, _ = adapter.step(np.zeros((1, 3), int))
+    reward = adapter.step(np.zeros((1, 3), int)).reward
     assert reward.shape == (1, 3)
     np.testing.assert_allclose(reward[0], [rewards[a] for a in adapter.agents], rtol=1e-6)
     assert reward[0, 0] != reward[0, 1]  # general-sum: the adversary is rewarded differently

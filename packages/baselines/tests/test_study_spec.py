@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import io
 from pathlib import Path
 
 import pytest
@@ -12,8 +11,6 @@ from troupe_baselines.study import Study, StudyError
 from troupe_baselines.study.cli import main
 from troupe_baselines.study.presets import config_names, named_config, preset_names
 from troupe_baselines.study.report import paper_values
-
-SHARED = Path(__file__).resolve().parents[3] / ".." / "shared" / "reference"
 
 GOOD = """\
 name: t
@@ -116,8 +113,8 @@ def test_presets_load_and_the_paper_presets_have_the_papers_size(capsys):
 
 
 def test_the_2021_named_configs_are_tables_12_to_29():
-    text = (SHARED / "hyperparameters.md").read_text()
-    rows = list(csv.DictReader(io.StringIO(text.split("## 7. All selected values as CSV")[1].split("```")[1].strip())))
+    lines = (Path(__file__).with_name("data") / "paper2021_selected.csv").read_text().splitlines()
+    rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
     names = {"MAA2C": "central_v", "SMAC": "smaclite"}
     assert len(rows) == 90 and len(config_names()) == 90
     for row in rows:

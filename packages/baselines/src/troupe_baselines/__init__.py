@@ -7,7 +7,8 @@
 
 from troupe_baselines.central_v import CentralV
 from troupe_baselines.coma import COMA
-from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter
+from troupe_baselines.common.array_adapter import ArrayEnvAdapter
+from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter, VectorAdapter
 from troupe_baselines.common.save_util import ModelFileError
 from troupe_baselines.ia2c import IA2C
 from troupe_baselines.ippo import IPPO
@@ -40,8 +41,10 @@ __all__ = [
     "MAPPO",
     "QMIX",
     "VDN",
+    "ArrayEnvAdapter",
     "CentralV",
     "ModelFileError",
     "MultiAgentEnvAdapter",
+    "VectorAdapter",
     "__version__",
 ]

@@ -25,7 +25,7 @@ from torch import nn
 
 from troupe_baselines.common import save_util
 from troupe_baselines.common.config import AlgorithmConfig, check_count, check_hyperparameters
-from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter, adapt, check_spaces
+from troupe_baselines.common.env_adapter import VectorAdapter, adapt, check_spaces, is_array_env
 from troupe_baselines.common.evaluation import evaluate_episodes
 from troupe_baselines.common.logger import printing_above_bar
 from troupe_baselines.common.observations import pack_observations
@@ -64,6 +64,13 @@ class MultiAgentAlgorithm:
         **hyperparameters: Any,
     ) -> None:
         check_hyperparameters(type(self).__name__, self.config_class, hyperparameters)
+        copies = env.n_envs if isinstance(env, VectorAdapter) else env.num_envs if is_array_env(env) else None
+        if copies is not None:  # a vector env brings its copies: n_envs is their number
+            if hyperparameters.setdefault("n_envs", copies) != copies:
+                raise ValueError(
+                    f"{type(self).__name__}: n_envs={hyperparameters['n_envs']} but the vector env has {copies} "
+                    f"copies; leave n_envs out (it is taken from the env) or make {hyperparameters['n_envs']} copies"
+                )
         self.config = self.config_class(**hyperparameters)
         check_count("n_threads (torch and BLAS threads)", n_threads)
         self.seed, self.verbose, self.device, self.n_threads = seed, verbose, th.device(device), n_threads
@@ -118,18 +125,18 @@ class MultiAgentAlgorithm:
 
     # ------------------------------------------------------------------ pieces
     @property
-    def env(self) -> MultiAgentEnvAdapter | None:
+    def env(self) -> VectorAdapter | None:
         """The training envs (``None`` for a model loaded without one)."""
         return None if self.runner is None else self.runner.env
 
-    def _runner(self, adapter: MultiAgentEnvAdapter) -> EpisodeRunner:
+    def _runner(self, adapter: VectorAdapter) -> EpisodeRunner:
         c = self.config
         return EpisodeRunner(adapter, c.hidden_dim, c.use_rnn, c.reward_scalarisation)
 
-    def _collect(self, mode: str = "explore", segment: int | None = None) -> Episodes:
+    def _collect(self, mode: str = "explore", segment: int | None = None, pieces: bool = False) -> Episodes:
         """One collection from the training envs: the first one plays the episodes of the model's seed."""
         seed = self.seed if self.n_episodes == 0 else None
-        return self.runner.run(self._policy_step, mode, seed=seed, segment=segment)
+        return self.runner.run(self._policy_step, mode, seed=seed, segment=segment, pieces=pieces)
 
     def _reward(self, reward: np.ndarray, filled: np.ndarray) -> th.Tensor:
         """Training rewards ``[B, T, N]`` (see :func:`~troupe_baselines.common.rewards.training_rewards`)."""
@@ -260,7 +267,7 @@ class MultiAgentAlgorithm:
     def set_logger(self, logger: Logger) -> None:
         self.logger = logger
 
-    def get_env(self) -> MultiAgentEnvAdapter | None:
+    def get_env(self) -> VectorAdapter | None:
         return self.env
 
     def set_env(self, env: Any, training: bool = True) -> None:

@@ -16,7 +16,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EventCallback
 
 from troupe_baselines.common.config import check_count
-from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter, adapt
+from troupe_baselines.common.env_adapter import VectorAdapter, adapt
 from troupe_baselines.common.io import atomic_write, remove_stale_temporaries
 from troupe_baselines.common.save_util import restored_callback_state
 
@@ -67,7 +67,7 @@ class EvalCallback(EventCallback):
         self._seeded = False
 
     def _init_callback(self) -> None:
-        if not isinstance(self.eval_env, MultiAgentEnvAdapter):
+        if not isinstance(self.eval_env, VectorAdapter):
             limit = self.model.spaces.episode_limit
             n_envs = self.model.config.n_envs
             self.eval_env = adapt(self.eval_env, limit, n_envs, with_state=False, training=False)

@@ -1,12 +1,13 @@
-"""The off-policy family: episodes go into a replay buffer and each collection is followed by one update.
+"""The off-policy family: episodes go into a replay buffer, and updates follow the episodes stored.
 
-As EPyMARL's episode runner: every collection runs one episode per env, stores
-them whole, and once the buffer holds ``batch_size`` episodes trains once on a
-sampled batch.  Subclasses (the value-based learners, MADDPG) define the
-networks, ``_policy_step`` and ``train``; ``_target_values`` gives them the
-target networks' outputs for a batch through a :class:`TargetCache` when
-target updates are hard copies.  Checkpoints carry the buffer and the cache,
-so a resumed run continues exactly.
+As EPyMARL's episode runner: every collection runs (at least) one episode per
+env copy, stores them whole, and once the buffer holds ``batch_size`` episodes
+trains once per ``train_every`` episodes stored, on a sampled batch each time.
+Subclasses (the value-based learners, MADDPG) define the networks,
+``_policy_step`` and ``train``; ``_target_values`` gives them the target
+networks' outputs for a batch through a :class:`TargetCache` when target
+updates are hard copies.  Checkpoints carry the buffer and the cache, so a
+resumed run continues exactly.
 """
 
 from __future__ import annotations
@@ -66,11 +67,13 @@ class OffPolicyAlgorithm(MultiAgentAlgorithm):
         )
 
     def _learn_step(self) -> Episodes:
+        """One collection, then one update per ``train_every`` episodes it brought (as many as a collection of
+        one episode at a time would have made, however many copies the env has)."""
         episodes = self._collect("explore")
         self.buffer.add_episodes(episodes.batch, episodes.lengths)
         every = self.config.train_every
-        due = (self.n_episodes + len(episodes.lengths)) // every > self.n_episodes // every
-        if due and self.buffer.can_sample(self.config.batch_size):
+        due = (self.n_episodes + len(episodes.lengths)) // every - self.n_episodes // every
+        for _ in range(due if self.buffer.can_sample(self.config.batch_size) else 0):
             self.logger.record("train/loss", self.train())
         return episodes
 

@@ -96,7 +96,7 @@ class OnPolicyAlgorithm(StochasticPolicyMixin, MultiAgentAlgorithm):
 
     # -------------------------------------------------------------- learning
     def _learn_step(self) -> Episodes:
-        episodes = self._collect("explore", segment=self.config.rollout_steps)
+        episodes = self._collect("explore", segment=self.config.rollout_steps, pieces=True)
         self.logger.record("train/loss", self.train(episodes))
         return episodes
 

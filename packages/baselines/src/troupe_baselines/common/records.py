@@ -23,7 +23,7 @@ class Spaces:
 
     @classmethod
     def of(cls, env: Any) -> Spaces:
-        """The spaces of a :class:`~troupe_baselines.common.env_adapter.MultiAgentEnvAdapter`."""
+        """The spaces of a :class:`~troupe_baselines.common.env_adapter.VectorAdapter`."""
         return cls(
             tuple(env.agents), env.obs_dim, env.n_actions, env.state_dim, env.episode_limit, tuple(env.agent_actions)
         )
@@ -31,20 +31,23 @@ class Spaces:
 
 @dataclasses.dataclass
 class Episodes:
-    """What one collection played (one row per env), as float arrays with ``T + 1`` observation steps.
+    """What one collection played (one row per episode or piece), as arrays with ``T + 1`` observation steps.
 
-    Whole episodes, or with segment collection (see :class:`EpisodeRunner`)
-    pieces of episodes: then ``initial_hidden`` is the policy's state at each
-    piece's start and ``finished`` says which episodes ended in it.
+    Whole episodes, or with piece collection (see :class:`EpisodeRunner`)
+    pieces of episodes as well: then ``initial_hidden`` is the policy's state
+    at each piece's start (recurrent policies), ``finished`` says which rows
+    end their episode and ``earlier_returns`` what the episode returned before
+    the row.
     """
 
     batch: EpisodeBatch
-    lengths: np.ndarray  # [E] steps of each row
+    lengths: np.ndarray  # [rows] steps of each row
     infos: list[dict]  # the last info of each episode (battle_won, ...)
     reward_scalarisation: str = "sum"
     finished: np.ndarray | None = None  # [E] bool; None: every row is a whole episode
     earlier_returns: np.ndarray | None = None  # [E] the team return each episode had before this piece
     initial_hidden: np.ndarray | None = None  # [E, N, H] the policy's hidden state at each row's start
+    copies: np.ndarray | None = None  # [E] the env copy each row was played in
 
     @property
     def returns(self) -> np.ndarray:

@@ -239,14 +239,15 @@ def save_checkpoint(model: Any, path: str | os.PathLike[str]) -> Path:
     that have one (an ``EvalCallback``'s evaluations and env), so that
     resuming with :func:`load_checkpoint` continues exactly as the
     uninterrupted run, files included (on CPU, for envs that expose their
-    ``np_random`` generator, as troupe_envs do).  Whole-episode collection is
-    between episodes here; segment collection (``rollout_steps``) is not, and
-    an env's state in mid-episode cannot be saved, so a checkpoint ends the
+    ``np_random`` generator, as troupe_envs do).  Copies may be in mid-episode
+    here (segments, pieces, the open episodes of several copies), and an
+    env's state in mid-episode cannot be saved, so a checkpoint ends the
     episodes in progress: the next collection starts new ones, in the
-    uninterrupted run as in the resumed one.
+    uninterrupted run as in the resumed one.  (With one env and whole
+    episodes nothing is in progress, and a checkpoint changes nothing.)
     """
     if model.runner is not None:
-        model.runner.end_segments()
+        model.runner.end_episodes()
     state = {
         "rng": model.rng.bit_generator.state,
         "env_rngs": model.env.rng_states() if model.env is not None else None,
