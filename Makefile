@@ -5,9 +5,14 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 BENCH_VENV := .venv-bench
+EPYMARL_VENV := .venv-epymarl
+# EPyMARL, the training-speed anchor: not on PyPI, so cloned at the commit the speed table names
+EPYMARL_REPO ?= https://github.com/uoe-agents/epymarl.git
+EPYMARL_COMMIT ?= cbc38c0
+BENCH_ARGS ?=
 PIP_FLAGS := --disable-pip-version-check --quiet
 
-.PHONY: demo envs-demo test test-fast lint format bench bench-metrics golden clean browser
+.PHONY: demo envs-demo test test-fast lint format bench bench-metrics bench-training golden clean browser
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -69,6 +74,22 @@ bench: $(BENCH_VENV)/.installed
 bench-metrics: $(VENV)/.installed-run
 	$(BIN)/python benchmarks/metrics.py
 
+# training speed beside EPyMARL: its own venv with EPyMARL's run-time requirements (sacred needs
+# pkg_resources, hence setuptools<81; lbforaging 2.0.0 has the v3 ids EPyMARL's README names) and
+# troupe's packages editable, so both sides run on the same interpreter, torch and numpy
+$(EPYMARL_VENV)/.installed: packages/envs/pyproject.toml packages/baselines/pyproject.toml
+	$(PYTHON) -m venv $(EPYMARL_VENV)
+	$(EPYMARL_VENV)/bin/pip install $(PIP_FLAGS) "torch==2.13.0"
+	$(EPYMARL_VENV)/bin/pip install $(PIP_FLAGS) "setuptools<81" "sacred==0.8.7" "PyYAML>=6" "numpy>=2,<3" \
+		"gymnasium==1.4.0" "cloudpickle>=3" "lbforaging==2.0.0" "rware==2.0.0" -e packages/envs -e packages/baselines
+	test -f $(EPYMARL_VENV)/epymarl/src/main.py || (rm -rf $(EPYMARL_VENV)/epymarl \
+		&& git clone --quiet $(EPYMARL_REPO) $(EPYMARL_VENV)/epymarl \
+		&& git -C $(EPYMARL_VENV)/epymarl checkout --quiet $(EPYMARL_COMMIT))
+	touch $@
+
+bench-training: $(EPYMARL_VENV)/.installed
+	$(EPYMARL_VENV)/bin/python benchmarks/training_speed.py --epymarl $(EPYMARL_VENV)/epymarl $(BENCH_ARGS)
+
 # re-record the reference data of the anchors (lbforaging trajectories, mpe2 states)
 golden: $(BENCH_VENV)/.installed
 	$(BENCH_VENV)/bin/python tools/make_lbf_golden.py
@@ -76,4 +97,4 @@ golden: $(BENCH_VENV)/.installed
 	$(BENCH_VENV)/bin/python tools/make_rware_golden.py
 
 clean:
-	rm -rf $(VENV) $(BENCH_VENV) out .pytest_cache .hypothesis
+	rm -rf $(VENV) $(BENCH_VENV) $(EPYMARL_VENV) out .pytest_cache .hypothesis
