@@ -92,6 +92,19 @@ def make_env_factory(spec: str, env_kwargs: dict[str, Any] | None = None, render
     return lambda: troupe_envs.make(spec, render_mode=render_mode, **kwargs)
 
 
+def training_envs(spec: str, n_envs: int) -> Any:
+    """What a run trains on: ``n_envs`` copies of ``spec``, as one vector env (``troupe_envs.make_vec``) where the
+    task's family has one and there are several copies (the same episodes, the same numbers, faster), else a
+    list of factories of single envs."""
+    factory = make_env_factory(spec)
+    if n_envs > 1 and "/" in spec and ":" not in spec:
+        import troupe_envs
+
+        if troupe_envs.spec(spec).vectorised:
+            return troupe_envs.make_vec(spec, n_envs)
+    return [factory for _ in range(n_envs)]
+
+
 def parse_value(text: str) -> Any:
     """A ``--set`` value: JSON (numbers, true/false, null, lists), Python's True/False/None, else the string."""
     python = {"True": True, "False": False, "None": None}

@@ -23,7 +23,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 import troupe_baselines
 from troupe_baselines import ALGORITHMS
-from troupe_baselines.cli_input import UsageError, make_env_factory, read_run_info
+from troupe_baselines.cli_input import UsageError, make_env_factory, read_run_info, training_envs
 from troupe_baselines.common.base_class import MultiAgentAlgorithm
 from troupe_baselines.common.callbacks import CheckpointCallback, EvalCallback
 from troupe_baselines.common.io import atomic_write_json
@@ -76,7 +76,7 @@ def new_run(
     cls = ALGORITHMS[algo]
     n_envs = cls.config_class(**hyperparameters).n_envs  # checks the values before any env is made
     factory = make_env_factory(env)
-    model = cls([factory for _ in range(n_envs)], seed=seed, n_threads=threads, **hyperparameters)
+    model = cls(training_envs(env, n_envs), seed=seed, n_threads=threads, **hyperparameters)
     info = {
         "troupe_baselines_version": troupe_baselines.__version__,
         "algorithm": cls.name,
@@ -121,7 +121,7 @@ def resumed_run(
     if not checkpoint.exists():
         raise UsageError(f"{checkpoint} is missing; nothing to resume (start a new run without --resume)")
     factory = make_env_factory(info["env"])
-    envs = [factory for _ in range(info["hyperparameters"]["n_envs"])]
+    envs = training_envs(info["env"], info["hyperparameters"]["n_envs"])
     model = ALGORITHMS[info["algorithm"]].load_checkpoint(checkpoint, env=envs, n_threads=threads)
     if timesteps is not None and timesteps <= model.num_timesteps:
         raise UsageError(
