@@ -68,7 +68,9 @@ class EpisodeReplayBuffer:
         wanted = _dtype_for(*seen)
         current = getattr(self, name)
         if wanted != current.dtype:  # every stored value fits the new dtype exactly
-            current = current.astype(wanted)
+            wider = np.zeros(current.shape, wanted)  # untouched pages cost nothing: copy the stored rows only
+            wider[: self.size] = current[: self.size]
+            current = wider
             setattr(self, name, current)
         current[index, : values.shape[0]] = values
 
