@@ -145,11 +145,14 @@ def _mpe2_factory(task_id: str) -> Callable[[], object] | None:
         import mpe2
     except ImportError:
         return None
+    # the -pt tasks beside mpe2's plain scenario (it has no pretrained opponent: all its agents act at random)
     module = {
         "mpe/speaker-listener-v0": "simple_speaker_listener_v4",
         "mpe/spread-v0": "simple_spread_v3",
         "mpe/adversary-v0": "simple_adversary_v3",
+        "mpe/adversary-pt-v0": "simple_adversary_v3",
         "mpe/predator-prey-v0": "simple_tag_v3",
+        "mpe/predator-prey-pt-v0": "simple_tag_v3",
     }.get(task_id)
     if module is None:
         return None
@@ -193,15 +196,19 @@ SMACLITE_OWN_MAPS = {
 }
 
 
-def _smaclite_factory(task_id: str) -> Callable[[], object] | None:
-    """SMAClite (uoe-agents/smaclite, not on PyPI) when installed; its env has no time limit of its own."""
+def _smaclite_factory(task_id: str, cpp: bool = False) -> Callable[[], object] | None:
+    """SMAClite (uoe-agents/smaclite, not on PyPI) when installed; its env has no time limit of its own.  ``cpp``:
+    with its C++ collision library (SMAClite-Python-RVO2) instead of its numpy port of it."""
     try:
         import gymnasium as gym
         import smaclite  # noqa: F401
+
+        if cpp:
+            import rvo2  # noqa: F401
     except ImportError:
         return None
     name = task_id.split("/", 1)[1].rsplit("-v", 1)[0]
-    kwargs = dict(seed=0, disable_env_checker=True, render_mode=None)
+    kwargs = dict(seed=0, disable_env_checker=True, render_mode=None, use_cpp_rvo2=cpp)
     if name in SMACLITE_OWN_MAPS:
         import os
         import tempfile
@@ -265,7 +272,7 @@ def time_anchor(name: str, build: Callable[[], object], seconds: float) -> float
     env = build()
     if name in PARALLEL_ANCHORS:
         return time_parallel(env, seconds)
-    if name == "smaclite":
+    if name.startswith("smaclite"):
         return _time_smaclite(env, seconds, getattr(build, "limit", 10**9))
     n = len(env.action_space)
     sizes = [int(s.n) for s in env.action_space]
@@ -294,6 +301,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--vector", action="store_true", help="time the vector envs (the vectorised tasks only)")
     parser.add_argument("--num-envs", default="1,16,256,4096", help="the vector envs' sizes, comma-separated")
     parser.add_argument("--json", help="also write the rows to this JSON file")
+    parser.add_argument(
+        "--smaclite-cpp", action="store_true", help="time SMAClite with its C++ collision library (its RVO2 fork)"
+    )
     args = parser.parse_args(argv)
     task_ids = [
         t
@@ -308,10 +318,12 @@ def main(argv: list[str] | None = None) -> None:
             json.dump(rows, fh, indent=2)
 
 
-def _anchor(task_id: str) -> tuple[str | None, Callable[[], object] | None]:
+def _anchor(task_id: str, smaclite_cpp: bool = False) -> tuple[str | None, Callable[[], object] | None]:
     family = troupe_envs.spec(task_id).family
     anchor_name, factory = ANCHORS.get(family, (None, lambda _t: None))
     build = factory(task_id) if anchor_name else None
+    if family == "smaclite" and smaclite_cpp:
+        anchor_name, build = "smaclite-cpp", _smaclite_factory(task_id, cpp=True)
     if build is not None and family == "smaclite":
         build.limit = troupe_envs.make(task_id).max_cycles  # the same time limit as ours
     return anchor_name, build
@@ -324,7 +336,7 @@ def single_table(task_ids: list[str], args: argparse.Namespace) -> list[dict]:
     print(header)
     print("|" + "|".join("-" * (len(c)) for c in header.split("|")[1:-1]) + "|")
     for task_id in task_ids:
-        anchor_name, build = _anchor(task_id)
+        anchor_name, build = _anchor(task_id, args.smaclite_cpp)
         time_ours(task_id, 0.2)  # warm-up
         if build is not None:
             time_anchor(anchor_name, build, 0.2)
@@ -357,7 +369,7 @@ def vector_table(task_ids: list[str], args: argparse.Namespace) -> list[dict]:
     print("|" + "|".join("---" for _ in range(5 + len(sizes))) + "|")
     rows = []
     for task_id in task_ids:
-        anchor_name, build = _anchor(task_id)
+        anchor_name, build = _anchor(task_id, args.smaclite_cpp)
         times: dict[str, list[float]] = {}
         for n in sizes:
             time_vector(task_id, n, 0.1)  # warm-up

@@ -176,10 +176,10 @@ def test_colossus_line_splash(tmp_path):
     env = env_with(data, tmp_path)
     env.reset(seed=0)
     b = env.battle
-    b._fire(np.array([0]), env.np_random)  # no target yet: nothing happens
+    b._fire([0])  # no target yet: nothing happens
     assert b.shield[1:].tolist() == [50.0, 50.0, 50.0]
     b.target[0] = 1
-    b._fire(np.array([0]), env.np_random)
+    b._fire([0])
     # 2 x (10 + 5 vs light): the target and its neighbour on the line lose 30 shields, the far one none
     assert b.shield[1:].tolist() == [20.0, 20.0, 50.0]
 
@@ -197,7 +197,7 @@ def test_medivac_heals_and_spends_energy(tmp_path):
     b = env.battle
     b.command[2:], b.speed[2:], b.mobile[2:] = IDLE, 0.0, False  # the enemies stay away
     b.hp[1] = 20.0
-    masks = env._masks
+    masks = env.battle.action_masks()
     assert masks[0, 6 + 1] == 1 and masks[0, 6] == 0  # heal the marine, not itself
     env.step({"agent_0": 7, "agent_1": 1})
     healed = 12.6 * DT * TICKS_PER_STEP
@@ -228,7 +228,7 @@ def test_death_masks_and_termination(tmp_path):
     assert not b.alive[0]
     b.hp[3] = 0.01
     b._damage(1, 3)
-    env._masks = env._builder.action_masks()  # as after a step
+    b.action_masks()  # as after a step
     obs, rewards, terms, truncs, infos = env.step({"agent_0": 0, "agent_1": 1, "agent_2": 1})
     assert infos["agent_0"]["action_mask"].tolist() == [1] + [0] * 8  # dead: only no-op
     assert not obs["agent_0"].any()
@@ -281,8 +281,8 @@ def test_observation_and_state_at_a_known_state():
     b.hp[1], b.hp[3] = 22.5, 9.0
     b.cooldown[0] = 0.305
     b._measure()
-    masks = env._builder.action_masks()
-    obs = env._builder.observe(masks)[0]
+    b.action_masks()
+    obs = b.observe()[0]
     assert obs[:4].tolist() == [1, 1, 1, 1]
     # enemies: 0 at (14, 19): distance 5, attackable; 1 and 2 out of sight
     np.testing.assert_allclose(obs[4:9], [1, 5 / 9, 4 / 9, 3 / 9, 9 / 45], rtol=1e-6)

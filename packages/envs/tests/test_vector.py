@@ -1,12 +1,14 @@
 """The vector env core (``troupe_envs.make_vec``): arrays, auto-reset, seeding, checks, rendering, pickling."""
 
 import pickle
+from types import MappingProxyType
 
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 
 import troupe_envs
+from troupe_envs import registry
 
 TASK = "lbf/2s-8x8-2p-3f-v0"
 
@@ -151,13 +153,22 @@ def test_a_pickled_vector_env_continues_identically():
     np.testing.assert_array_equal(vec.render(1), clone.render(1))
 
 
-def test_make_vec_checks_its_arguments_and_refuses_families_without_a_vector_env():
+def test_make_vec_checks_its_arguments_and_refuses_tasks_without_a_vector_env(monkeypatch):
+    families = ("lbf", "matrix", "mpe", "rware", "smaclite")
+    assert all(troupe_envs.spec(t).vectorised for f in families for t in troupe_envs.tasks(f))
+
+    def plain(render_mode=None, task_id=None, **params):  # a user's own task: a plain PettingZoo factory
+        return troupe_envs.make(TASK, render_mode=render_mode, **params)
+
+    spec = registry.TaskSpec("mine/plain-v0", plain, MappingProxyType({}), (), "")
+    monkeypatch.setitem(registry._REGISTRY, spec.id, spec)  # only for this test: other tests list every task
+    assert troupe_envs.make("mine/plain-v0").possible_agents == troupe_envs.make(TASK).possible_agents
     with pytest.raises(NotImplementedError) as err:
-        troupe_envs.make_vec("smaclite/3m-v0", 4)
+        troupe_envs.make_vec("mine/plain-v0", 4)
     message = str(err.value)
-    assert "'smaclite/3m-v0' has no vector env: the smaclite family is not vectorised yet" in message
-    assert "Vectorised families: lbf" in message and "make('smaclite/3m-v0') builds the single env" in message
-    assert not troupe_envs.spec("rware/tiny-2ag-v0").vectorised and troupe_envs.spec(TASK).vectorised
+    assert "'mine/plain-v0' has no vector env: the mine family is not vectorised yet" in message
+    assert "Vectorised families: lbf, matrix, mpe, rware, smaclite" in message
+    assert "make('mine/plain-v0') builds the single env" in message
     for bad, error in [(0, ValueError), (-3, ValueError), (2.0, TypeError), (True, TypeError), ("4", TypeError)]:
         with pytest.raises(error, match="num_envs must be an int >= 1"):
             troupe_envs.make_vec(TASK, bad)

@@ -114,7 +114,7 @@ def normalised_returns(runs: RunSet, metric: str = "return") -> dict[tuple[str, 
     averages = average_returns(runs, metric)
     pooled: dict[tuple[str, str], list[float]] = {}
     env_of = {run.task: run.env for run in runs}
-    for task in {t for t, _ in averages}:
+    for task in sorted({t for t, _ in averages}):  # a fixed order: the pooled values' sums are the same every run
         algos = [a for t, a in averages if t == task]
         everything = np.concatenate([averages[(task, a)].values for a in algos])
         lo, hi = everything.min(), everything.max()

@@ -160,22 +160,33 @@ class _BoxCheck:
 
 
 class BatchActionChecker:
-    """Checks a vector env's actions: an int array ``[num_envs, n_agents]``, agent ``j``'s in ``Discrete(n[j])``.
+    """Checks a vector env's actions: an int array ``[num_envs, n_agents]``, agent ``j``'s in ``Discrete(n[j])``;
+    or, for agents that all have one ``Box``, a float array ``[num_envs, n_agents, *box.shape]`` inside it.
 
     A bad array raises ``ValueError`` saying what shape and values are
     wanted; a value outside its agent's space names the copy and the agent.
     """
 
     def __init__(self, action_spaces: Mapping[str, spaces.Space], num_envs: int) -> None:
+        self.agents = list(action_spaces)
+        first = next(iter(action_spaces.values()))
+        self._box: _BoxCheck | None = None
+        if isinstance(first, spaces.Box):
+            if any(space != first for space in action_spaces.values()):
+                raise TypeError(f"BatchActionChecker checks agents that all have one Box space, not {action_spaces}")
+            self._box = _BoxCheck(first)
+            self.shape: tuple[int, ...] = (num_envs, len(self.agents), *self._box.shape)
+            return
         for agent, space in action_spaces.items():
             if not isinstance(space, spaces.Discrete) or int(space.start) != 0:
                 raise TypeError(f"BatchActionChecker checks Discrete spaces that start at 0, not {space} ({agent!r})")
-        self.agents = list(action_spaces)
         self.sizes = np.array([int(s.n) for s in action_spaces.values()], dtype=np.int64)
         self.shape = (num_envs, len(self.agents))
 
     def __call__(self, actions: Any) -> np.ndarray:
-        """``actions`` as an int64 array (a view where possible), after checking it."""
+        """``actions`` as an int64 array (float64 for a Box; a view where possible), after checking it."""
+        if self._box is not None:
+            return self._floats(actions)
         array = _as_array(actions, "biufcUSO")
         if array is None or array.dtype.kind not in "iu":
             got = f"{array.dtype} values" if array is not None else f"a {type(actions).__name__} that is no array"
@@ -194,3 +205,25 @@ class BatchActionChecker:
                 f"give an int in 0..{n - 1}"
             )
         return array.astype(np.int64, copy=False)
+
+    def _floats(self, actions: Any) -> np.ndarray:
+        box = self._box
+        wanted = f"{box.shape[0]} finite floats in [{box.low:g}, {box.high:g}]"
+        array = _as_array(actions, "biufcUSO")
+        if array is None or array.dtype.kind not in "iuf":
+            got = f"{array.dtype} values" if array is not None else f"a {type(actions).__name__} that is no array"
+            raise ValueError(f"actions must be numbers, {wanted} per agent of each copy; got {got}")
+        if array.shape != self.shape:
+            raise ValueError(
+                f"actions must have shape (num_envs, n_agents, {', '.join(map(str, box.shape))}) = {self.shape}, "
+                f"{wanted} per agent of each copy; got shape {array.shape}"
+            )
+        array = array.astype(np.float64, copy=False)
+        # min/max are NaN when any entry is, and NaN fails both comparisons
+        if not (box.low <= array.min() and array.max() <= box.high):
+            env, j = (int(i) for i in np.argwhere(~((array >= box.low) & (array <= box.high)))[0][:2])
+            raise ValueError(
+                f"action {_SHORT.repr(array[env, j])} for agent {self.agents[j]!r} in env {env} is not in "
+                f"{box.name}: give {wanted}"
+            )
+        return array

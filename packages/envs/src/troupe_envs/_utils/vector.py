@@ -1,10 +1,14 @@
 """``num_envs`` copies of a task stepped together: the vector env of every vectorised family.
 
 Arrays carry the copies on the first axis and the agents on the second:
-observations ``[num_envs, n_agents, *obs_shape]``, action masks
+observations ``[num_envs, n_agents, *obs_shape]`` (dict observations: a dict of
+such arrays, as the game's ``array_observation_space`` describes), action masks
 ``[num_envs, n_agents, n_actions]`` (int8, ``infos["action_mask"]``), rewards,
 terminations and truncations ``[num_envs, n_agents]``, ``state()``
-``[num_envs, state_dim]``; actions ``[num_envs, n_agents]`` ints.
+``[num_envs, state_dim]``; actions ``[num_envs, n_agents]`` ints, or
+``[num_envs, n_agents, d]`` floats where they are continuous (MPE; no masks
+then).  Agents whose spaces differ (MPE) are padded to the largest:
+``agent_observation_spaces`` and ``agent_action_spaces`` give each agent's own.
 
 **Auto-reset, "same-step"** (Gymnasium 1.x's ``AutoresetMode.SAME_STEP``): on
 the step where copy ``i``'s episode ends, its rewards, terminations and
@@ -36,7 +40,7 @@ from gymnasium.vector import AutoresetMode
 
 from troupe_envs._utils.actions import BatchActionChecker
 from troupe_envs._utils.base import TroupeParallelEnv
-from troupe_envs._utils.batched import BatchedGame
+from troupe_envs._utils.batched import ALL, BatchedGame, Envs
 from troupe_envs._utils.params import Params
 from troupe_envs._utils.viewer import Viewer
 
@@ -76,15 +80,26 @@ class TroupeVectorEnv:
         agent_obs, agent_act = game.observation_space, game.action_space
         #: one agent's spaces (the single env's ``observation_space(agent)``, ``action_space(agent)``)
         self.agent_observation_space, self.agent_action_space = agent_obs, agent_act
+        #: each agent's own spaces (the single env's); observations, masks and continuous actions are padded to
+        #: the ones above where they are smaller
+        agents = self.possible_agents
+        self.agent_observation_spaces = dict(game.agent_observation_spaces or dict.fromkeys(agents, agent_obs))
+        self.agent_action_spaces = dict(game.agent_action_spaces or dict.fromkeys(agents, agent_act))
         #: one copy's spaces: every agent's observation, every agent's action, the global state
-        self.single_observation_space = _stacked(agent_obs, self.n_agents)
-        self.single_action_space = spaces.MultiDiscrete(np.full(self.n_agents, agent_act.n))
+        self.single_observation_space = _stacked(game.array_observation_space, self.n_agents)
         self.single_state_space = game.state_space
         #: the batch's spaces
         self.observation_space = _stacked(self.single_observation_space, n)
-        self.action_space = spaces.MultiDiscrete(np.full((n, self.n_agents), agent_act.n))
         self.state_space = _stacked(game.state_space, n)
-        self._check = BatchActionChecker(dict.fromkeys(self.possible_agents, agent_act), n)
+        if isinstance(agent_act, spaces.Box):
+            self.single_action_space = _stacked(agent_act, self.n_agents)
+            self.action_space = _stacked(self.single_action_space, n)
+            self._check = BatchActionChecker(dict.fromkeys(agents, agent_act), n)
+        else:
+            sizes = np.array([space.n for space in self.agent_action_spaces.values()], np.int64)
+            self.single_action_space = spaces.MultiDiscrete(sizes)
+            self.action_space = spaces.MultiDiscrete(np.tile(sizes, (n, 1)))
+            self._check = BatchActionChecker(self.agent_action_spaces, n)
         self.np_randoms: list[np.random.Generator | None] = [None] * n
         if seed is not None:
             self._seed(seed)
@@ -97,33 +112,37 @@ class TroupeVectorEnv:
         """Start a new episode in every copy: observations and infos (``action_mask`` and the family's)."""
         self._seed(seed)
         self._game.reset(self._all, self._generators(self._all))
-        obs, masks, state, extra = self._observe()
+        obs, state, infos = self._observe()
         self._state = state
-        return obs, {"action_mask": masks, **extra}
+        return obs, infos
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every copy; copies whose episode ends restart at once (see the module doc)."""
         if self._state is None:
             raise RuntimeError("step() called before reset()")
         game = self._game
-        rewards, terminated, truncated = game.step(self._check(actions))
-        obs, masks, state, extra = self._observe()
-        final = {"final_obs": obs, "final_action_mask": masks, "final_state": state}
-        final.update({f"final_{key}": value for key, value in extra.items()})
+        game.rngs = self.np_randoms
+        actions = self._check(actions)
+        refused = game.refused(actions)
+        if refused is not None:
+            env, j, why = refused
+            raise ValueError(
+                f"action {actions[env, j]} for agent {self.possible_agents[j]!r} in env {env} is not available: "
+                f"{why}; see infos['action_mask'][{env}, {j}]"
+            )
+        rewards, terminated, truncated = game.step(actions)
+        obs, state, extra = self._observe()
+        final = {"final_obs": obs, "final_state": state, **{f"final_{key}": value for key, value in extra.items()}}
         ended = terminated | truncated
         if ended.any():
             envs = np.flatnonzero(ended)
             game.reset(envs, self._generators(envs))
-            obs, masks, state = obs.copy(), masks.copy(), state.copy()
-            obs[envs] = game.observations(envs)
-            masks[envs] = game.action_masks(envs)
-            state[envs] = game.states(envs)
-            for key, value in game.infos(envs).items():
-                extra[key] = extra[key].copy()
-                extra[key][envs] = value
+            obs, state = _with_rows(obs, envs, game.observations(envs)), _with_rows(state, envs, game.states(envs))
+            restarted = self._infos(envs)
+            extra = {key: _with_rows(value, envs, restarted[key]) for key, value in extra.items()}
         self._state = state
         shape = (self.num_envs, self.n_agents)
-        infos = {"action_mask": masks, **extra, **final, "_final": ended}
+        infos = {**extra, **final, "_final": ended}
         return (
             obs,
             rewards,
@@ -142,7 +161,10 @@ class TroupeVectorEnv:
         """The current action masks, ``[num_envs, n_agents, n_actions]`` int8 (as ``infos["action_mask"]``)."""
         if self._state is None:
             raise RuntimeError("action_masks() needs a running env: call reset() first")
-        return self._game.action_masks()
+        masks = self._game.action_masks()
+        if masks is None:
+            raise RuntimeError("action_masks(): this env's actions are continuous (Box) and have no masks")
+        return masks
 
     def render(self, index: int = 0) -> np.ndarray | str | None:
         """Copy ``index`` drawn as the single env draws it (``rgb_array``, ``ansi``; ``human`` shows it)."""
@@ -173,9 +195,14 @@ class TroupeVectorEnv:
         return self
 
     # ------------------------------------------------------------- helpers
-    def _observe(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        game = self._game
-        return game.observations(), game.action_masks(), game.states(), game.infos()
+    def _observe(self) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        return self._game.observations(), self._game.states(), self._infos()
+
+    def _infos(self, envs: Envs = ALL) -> dict[str, np.ndarray]:
+        """The action masks of copies ``envs`` (discrete actions only) and the family's own infos."""
+        masks = self._game.action_masks(envs)
+        extra = self._game.infos(envs)
+        return extra if masks is None else {"action_mask": masks, **extra}
 
     def _seed(self, seed: Seeds) -> None:
         if seed is None:
@@ -207,13 +234,27 @@ class TroupeVectorEnv:
 
     def __repr__(self) -> str:
         head = f"{self.task_id} " if self.task_id else ""
-        changed = TroupeParallelEnv._changed(self.config) if self.config is not None else {}
-        params = ", ".join(f"{k}={v!r}" for k, v in changed.items()) or "defaults"
+        params = ", ".join(f"{k}={v!r}" for k, v in self._changed_params().items()) or "defaults"
         return f"<{type(self).__name__} {head}x {self.num_envs}: {params}>"
 
+    def _changed_params(self) -> dict[str, Any]:
+        """The parameters ``repr`` names: those that differ from the defaults."""
+        return TroupeParallelEnv._changed(self.config) if self.config is not None else {}
 
-def _stacked(space: spaces.Space, count: int) -> spaces.Box:
-    """``count`` copies of a ``Box`` on a new leading axis."""
+
+def _with_rows(batch: Any, envs: np.ndarray, rows: Any) -> Any:
+    """A copy of ``batch`` (an array, or a dict of them) with its rows ``envs`` replaced by ``rows``."""
+    if isinstance(batch, dict):
+        return {key: _with_rows(value, envs, rows[key]) for key, value in batch.items()}
+    out = batch.copy()
+    out[envs] = rows
+    return out
+
+
+def _stacked(space: spaces.Space, count: int) -> spaces.Box | spaces.Dict:
+    """``count`` copies of a ``Box`` (or of each ``Box`` of a ``Dict``) on a new leading axis."""
+    if isinstance(space, spaces.Dict):
+        return spaces.Dict({key: _stacked(sub, count) for key, sub in space.spaces.items()})
     if not isinstance(space, spaces.Box):
         raise TypeError(f"the vector env stacks Box spaces, not {space}")
     low = np.broadcast_to(space.low, (count, *space.shape))

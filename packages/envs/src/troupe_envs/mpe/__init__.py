@@ -13,7 +13,7 @@ from pettingzoo import AECEnv
 
 from troupe_envs._utils.family import Family
 from troupe_envs.mpe.adversary import Adversary
-from troupe_envs.mpe.env import MPEEnv
+from troupe_envs.mpe.env import MPEEnv, MPEVectorEnv
 from troupe_envs.mpe.predator_prey import PredatorPrey
 from troupe_envs.mpe.scenario import MPEConfig, Scenario
 from troupe_envs.mpe.speaker_listener import SpeakerListener
@@ -34,8 +34,21 @@ def _play(
     return MPEEnv(scenario(config), render_mode=render_mode, task_id=task_id)
 
 
+def _play_vector(
+    scenario: type[Scenario],
+    config: MPEConfig,
+    num_envs: int,
+    render_mode: str | None = None,
+    task_id: str | None = None,
+    seed: int | None = None,
+) -> MPEVectorEnv:
+    """``num_envs`` copies of ``scenario`` with the checked ``config`` (a scenario family's vector env)."""
+    return MPEVectorEnv(scenario(config), num_envs, render_mode=render_mode, task_id=task_id, seed=seed)
+
+
 FAMILIES: dict[str, Family[MPEConfig, MPEEnv]] = {
-    name: Family(scenario.config_class, partial(_play, scenario)) for name, scenario in SCENARIOS.items()
+    name: Family(scenario.config_class, partial(_play, scenario), vector=partial(_play_vector, scenario))
+    for name, scenario in SCENARIOS.items()
 }
 
 
@@ -66,6 +79,7 @@ __all__ = [
     "SCENARIOS",
     "MPEConfig",
     "MPEEnv",
+    "MPEVectorEnv",
     "Scenario",
     "family",
     "parallel_env",

@@ -10,12 +10,13 @@ good agents ``-min_good |good - goal| + |adversary - goal|``, the adversary
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from troupe_envs._utils.params import param
-from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, MPEConfig, Scenario
+from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, MPEConfig, Scenario, place_with_goal
 from troupe_envs.mpe.world import World
 
 ADVERSARY_COLOR = (0.85, 0.35, 0.35)
@@ -33,6 +34,7 @@ class Adversary(Scenario):
     config_class = AdversaryConfig
     name = "adversary"
     dim_c = 2
+    has_goal = True
 
     def __init__(self, config: AdversaryConfig) -> None:
         super().__init__(config)
@@ -40,15 +42,13 @@ class Adversary(Scenario):
         good = [AgentSpec(f"agent_{i}", size=0.15, color=GOOD_COLOR) for i in range(n_good)]
         self.agents = (AgentSpec("adversary_0", size=0.15, color=ADVERSARY_COLOR), *good)
         self.landmarks = tuple(LandmarkSpec(size=0.08, color=(0.15, 0.15, 0.15)) for _ in range(n_good))
-        self.goal = 0
         self._good = slice(1, n_good + 1)
 
-    def reset(self, rng: np.random.Generator, world: World) -> None:
-        self.goal = int(rng.integers(len(self.landmarks)))
-        world.pos[:] = rng.uniform(-1.0, 1.0, (world.n_entities, 2))
+    def reset(self, world: World, envs: np.ndarray, rngs: Sequence[np.random.Generator]) -> None:
+        place_with_goal(world, envs, rngs, len(self.landmarks))
 
-    def observation_indices(self, layout: Layout) -> list[np.ndarray]:
-        goal = self.landmark_ids[self.goal]
+    def observation_indices(self, layout: Layout, goal: int) -> list[np.ndarray]:
+        goal = self.landmark_ids[goal]
         out = []
         for i in range(self.n_agents):
             others = [j for j in range(self.n_agents) if j != i]
@@ -58,13 +58,13 @@ class Adversary(Scenario):
         return out
 
     def rewards(self, world: World) -> np.ndarray:
-        to_goal = world.dist[: self.n_agents, self.landmark_ids[self.goal]]
-        good = -to_goal[self._good].min() + to_goal[0]
-        rewards = np.full(self.n_agents, good)
+        to_goal = world.dist[:, self.landmark_ids[0] + world.goal, world.copies]
+        good = -to_goal[self._good].min(axis=0) + to_goal[0]
+        rewards = np.repeat(good[None], self.n_agents, axis=0)
         rewards[0] = -(to_goal[0] ** 2) if self.original else -to_goal[0]
         return rewards
 
-    def entity_colors(self) -> list[tuple[float, float, float]]:
-        colors = super().entity_colors()
-        colors[self.landmark_ids[self.goal]] = GOAL_COLOR
+    def entity_colors(self, goal: int) -> list[tuple[float, float, float]]:
+        colors = super().entity_colors(goal)
+        colors[self.landmark_ids[goal]] = GOAL_COLOR
         return colors

@@ -12,7 +12,7 @@ below 1 and ``min(exp(2x - 2), 10)`` beyond.
 
 from __future__ import annotations
 
-import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,13 +25,13 @@ PREDATOR_COLOR = (0.85, 0.35, 0.35)
 PREY_COLOR = (0.35, 0.85, 0.35)
 
 
-def boundary_penalty(x: float) -> float:
-    """The prey's penalty for straying along one axis, ``x = |position|``."""
-    if x < 0.9:
-        return 0.0
-    if x < 1.0:
-        return (x - 0.9) * 10.0
-    return min(math.exp(2.0 * x - 2.0), 10.0)
+def boundary_penalty(x: float | np.ndarray) -> float | np.ndarray:
+    """The prey's penalty for straying along one axis, ``x = |position|`` (a float, or an array of them)."""
+    x = np.asarray(x, dtype=np.float64)
+    # exp is capped at exp(3) > 10 before the cap of 10, so that far-away prey do not overflow it
+    beyond = np.minimum(np.exp(np.minimum(2.0 * x - 2.0, 3.0)), 10.0)
+    penalty = np.where(x < 0.9, 0.0, np.where(x < 1.0, (x - 0.9) * 10.0, beyond))
+    return float(penalty) if penalty.ndim == 0 else penalty
 
 
 @dataclass(frozen=True)
@@ -63,12 +63,14 @@ class PredatorPrey(Scenario):
         self._prey_ids = list(range(n_predators, n_predators + n_prey))
         self._touching = 0.075 + 0.05
 
-    def reset(self, rng: np.random.Generator, world: World) -> None:
-        n = self.n_agents
-        world.pos[:n] = rng.uniform(-1.0, 1.0, (n, 2))
-        world.pos[n:] = rng.uniform(-0.9, 0.9, (len(self.landmarks), 2))
+    def reset(self, world: World, envs: np.ndarray, rngs: Sequence[np.random.Generator]) -> None:
+        n, obstacles = self.n_agents, len(self.landmarks)
+        starts = [
+            np.concatenate([rng.uniform(-1.0, 1.0, (n, 2)), rng.uniform(-0.9, 0.9, (obstacles, 2))]) for rng in rngs
+        ]
+        world.place(envs, starts)
 
-    def observation_indices(self, layout: Layout) -> list[np.ndarray]:
+    def observation_indices(self, layout: Layout, goal: int) -> list[np.ndarray]:
         out = []
         for i in range(self.n_agents):
             others = [j for j in range(self.n_agents) if j != i]
@@ -81,10 +83,9 @@ class PredatorPrey(Scenario):
 
     def rewards(self, world: World) -> np.ndarray:
         contact = world.dist[self._predators, self._prey] < self._touching
-        rewards = np.empty(self.n_agents)
-        rewards[self._predators] = 10.0 * contact.sum()
+        rewards = np.empty((self.n_agents, world.num_envs))
+        rewards[self._predators] = 10.0 * contact.sum(axis=(0, 1))
         rewards[self._prey] = -10.0 * contact.sum(axis=0)
-        for i in self._prey_ids:
-            x, y = world.pos[i].tolist()
-            rewards[i] -= boundary_penalty(abs(x)) + boundary_penalty(abs(y))
+        penalty = boundary_penalty(np.abs(world.pos[self._prey]))
+        rewards[self._prey] -= penalty[:, 0] + penalty[:, 1]
         return rewards + 0.0  # no negative zeros

@@ -1,23 +1,23 @@
-"""What a particle scenario defines: its entities, observations and rewards.
+"""What a particle scenario defines: its entities, its start, its observations and its rewards.
 
-Observations are gathered from one flat float32 feature vector per step,
-
-    [vel (E x 2) | pos (E x 2) | rel (E x E x 2, rel[i, j] = pos[j] - pos[i]) | comm (N x dim_c) | colours (L x 3)]
-
-with an index array per agent that a scenario builds from the named pieces
-below at each reset, so building every observation costs one gather each.
+A scenario's rules act on a :class:`~troupe_envs.mpe.world.World` of any
+number of copies.  Observations are gathered from each copy's row of
+features (the world's :class:`~troupe_envs.mpe.world.Layout`) by an index
+array per agent, which a scenario builds from the named pieces of the layout
+for each goal its copies may have, so building every observation of every
+copy costs one gather.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
 import numpy as np
 
 from troupe_envs._utils.params import Params, param
-from troupe_envs.mpe.world import World
+from troupe_envs.mpe.world import Layout, World
 
 Policy = Callable[[np.ndarray], Any]
 #: ``"original"``: the original MPE's rules, which the paper played; ``"mpe2"``: mpe2's (PettingZoo's MPE)
@@ -28,7 +28,10 @@ Rules = Literal["original", "mpe2"]
 class MPEConfig(Params):
     """The parameters every scenario has; each scenario's config adds its own.
 
-    ``opponent_policy`` hands agents to fixed policies ``fn(observation) -> action``.
+    ``opponent_policy`` hands agents to fixed policies ``fn(observation) -> action``;
+    one with a ``batch`` method, ``fn.batch(observations [k, size]) -> actions
+    [k]`` (``[k, n]`` for continuous actions), acts for every copy of a vector
+    env in one call (the shipped pretrained opponents do), any other once per copy.
     ``rules`` picks where the original MPE and mpe2 differ: the order of the
     physics update and some scenarios' rewards (the README lists each difference).
     """
@@ -59,45 +62,12 @@ class LandmarkSpec:
     color: tuple[float, float, float] = (0.25, 0.25, 0.25)
 
 
-class Layout:
-    """Index arithmetic over the flat feature vector."""
-
-    def __init__(self, n_entities: int, n_agents: int, dim_c: int) -> None:
-        self.e, self.n, self.dim_c = n_entities, n_agents, dim_c
-        self._pos0 = 2 * n_entities
-        self._rel0 = 4 * n_entities
-        self._comm0 = self._rel0 + 2 * n_entities * n_entities
-        self._colour0 = self._comm0 + n_agents * dim_c
-
-    def vel(self, e: int) -> list[int]:
-        return [2 * e, 2 * e + 1]
-
-    def pos(self, e: int) -> list[int]:
-        return [self._pos0 + 2 * e, self._pos0 + 2 * e + 1]
-
-    def rel(self, i: int, j: int) -> list[int]:
-        """``pos[j] - pos[i]``."""
-        k = self._rel0 + 2 * (i * self.e + j)
-        return [k, k + 1]
-
-    def rels(self, i: int, js) -> list[int]:
-        """``pos[j] - pos[i]`` for each ``j`` in ``js``, concatenated."""
-        return [k for j in js for k in self.rel(i, j)]
-
-    def comm(self, a: int) -> list[int]:
-        k = self._comm0 + a * self.dim_c
-        return list(range(k, k + self.dim_c))
-
-    def colour(self, landmark: int) -> list[int]:
-        k = self._colour0 + 3 * landmark
-        return [k, k + 1, k + 2]
-
-
 class Scenario:
-    """Base class; subclasses fill in the specs and the three methods.
+    """Base class; subclasses fill in the specs and the three rules.
 
     A scenario is built from its ``config_class``, the checked parameters of
-    the scenario and of the env that plays it.
+    the scenario and of the env that plays it.  Its rules act on every copy
+    of a world at once: ``reset`` on the copies given, ``rewards`` on all.
     """
 
     config_class: ClassVar[type[MPEConfig]] = MPEConfig
@@ -107,22 +77,26 @@ class Scenario:
     dim_c: int = 2
     #: every agent receives the sum of all agents' rewards (the original's ``world.collaborative``)
     shared_reward: bool = False
+    #: an episode has a goal landmark (``World.goal``), drawn at reset, which some agents observe
+    has_goal: ClassVar[bool] = False
 
     def __init__(self, config: MPEConfig) -> None:
         self.config = config
         #: the original MPE's rules (not mpe2's)
         self.original = config.rules == "original"
 
-    def reset(self, rng: np.random.Generator, world: World) -> None:
-        """Draw the episode's start (same draws, in the same order, as mpe2)."""
+    def reset(self, world: World, envs: np.ndarray, rngs: Sequence[np.random.Generator]) -> None:
+        """Draw the start of copies ``envs`` (positions, goal), copy ``envs[k]`` from ``rngs[k]``, with the same
+        draws in the same order as mpe2."""
         raise NotImplementedError
 
-    def observation_indices(self, layout: Layout) -> list[np.ndarray]:
-        """Per agent, where its observation's values sit in the feature vector."""
+    def observation_indices(self, layout: Layout, goal: int) -> list[np.ndarray]:
+        """Per agent, where its observation's values sit in a copy's features when the goal is landmark ``goal``."""
         raise NotImplementedError
 
     def rewards(self, world: World) -> np.ndarray:
-        """Per-agent rewards after a step (``world.dist`` holds the pairwise distances)."""
+        """Each agent's reward in every copy after a step, ``[n_agents, num_envs]`` (``world.dist`` holds the
+        distances)."""
         raise NotImplementedError
 
     # helpers ---------------------------------------------------------------
@@ -135,10 +109,21 @@ class Scenario:
         """Entity indices of the landmarks (they follow the agents)."""
         return range(len(self.agents), len(self.agents) + len(self.landmarks))
 
-    def entity_colors(self) -> list[tuple[float, float, float]]:
+    @property
+    def goals(self) -> range:
+        """The goals a copy may have (landmark indices; only 0 in scenarios without a goal)."""
+        return range(len(self.landmarks) if self.has_goal else 1)
+
+    def observation_sizes(self) -> list[int]:
+        """Each agent's number of observed values."""
+        layout = Layout(len(self.agents) + len(self.landmarks), self.n_agents, self.dim_c, len(self.landmarks))
+        return [len(index) for index in self.observation_indices(layout, 0)]
+
+    def entity_colors(self, goal: int) -> list[tuple[float, float, float]]:
+        """The colour of each entity drawn in a copy whose goal is ``goal``."""
         return [a.color for a in self.agents] + [lm.color for lm in self.landmarks]
 
-    def make_world(self) -> World:
+    def make_world(self, num_envs: int = 1) -> World:
         specs = list(self.agents) + list(self.landmarks)
         return World(
             sizes=[s.size for s in specs],
@@ -147,5 +132,18 @@ class Scenario:
             max_speed=[s.max_speed if isinstance(s, AgentSpec) else None for s in specs],
             n_agents=self.n_agents,
             dim_c=self.dim_c,
+            colours=[lm.color for lm in self.landmarks],
+            num_envs=num_envs,
             position_first=not self.original,
         )
+
+
+def place_with_goal(world: World, envs: np.ndarray, rngs: Sequence[np.random.Generator], n_goals: int) -> None:
+    """The start of scenarios with a goal landmark (speaker-listener, adversary): each copy draws its goal,
+    then every entity's position uniformly in [-1, 1]^2, in mpe2's order."""
+    goals, positions = [], []
+    for rng in rngs:
+        goals.append(rng.integers(n_goals))
+        positions.append(rng.uniform(-1.0, 1.0, (world.n_entities, 2)))
+    world.goal[envs] = goals
+    world.place(envs, positions)

@@ -9,11 +9,12 @@ speaker's utterance (3)]`` (11 values) and moves.  Both receive
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, MPEConfig, Scenario
+from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, MPEConfig, Scenario, place_with_goal
 from troupe_envs.mpe.world import World
 
 LANDMARK_COLORS = ((0.65, 0.15, 0.15), (0.15, 0.65, 0.15), (0.15, 0.15, 0.65))
@@ -30,6 +31,7 @@ class SpeakerListener(Scenario):
     config_class = SpeakerListenerConfig
     name = "speaker_listener"
     dim_c = 3
+    has_goal = True
 
     def __init__(self, config: SpeakerListenerConfig) -> None:
         super().__init__(config)
@@ -39,23 +41,22 @@ class SpeakerListener(Scenario):
         )
         self.landmarks = tuple(LandmarkSpec(size=0.04, color=c) for c in LANDMARK_COLORS)
         self.shared_reward = self.original if config.shared_reward is None else config.shared_reward
-        self.goal = 0  # index among the landmarks
 
-    def reset(self, rng: np.random.Generator, world: World) -> None:
-        self.goal = int(rng.integers(len(self.landmarks)))
-        world.pos[:] = rng.uniform(-1.0, 1.0, (world.n_entities, 2))
+    def reset(self, world: World, envs: np.ndarray, rngs: Sequence[np.random.Generator]) -> None:
+        place_with_goal(world, envs, rngs, len(self.landmarks))
 
-    def observation_indices(self, layout: Layout) -> list[np.ndarray]:
-        speaker = layout.colour(self.goal)
+    def observation_indices(self, layout: Layout, goal: int) -> list[np.ndarray]:
+        speaker = layout.colour(goal)
         listener = layout.vel(1) + layout.rels(1, self.landmark_ids) + layout.comm(0)
         return [np.array(speaker), np.array(listener)]
 
     def rewards(self, world: World) -> np.ndarray:
-        dx, dy = world.delta[1, self.landmark_ids[self.goal]].tolist()
-        return np.full(2, -(dx * dx + dy * dy))
+        to_goal = world.delta[1][self.landmark_ids[0] + world.goal, :, world.copies]
+        dx, dy = to_goal[:, 0], to_goal[:, 1]
+        reward = -(dx * dx + dy * dy)
+        return np.stack((reward, reward))
 
-    def entity_colors(self) -> list[tuple[float, float, float]]:
-        colors = super().entity_colors()
-        goal = LANDMARK_COLORS[self.goal]
-        colors[1] = tuple(min(c + 0.45, 1.0) for c in goal)  # the listener wears its goal's colour
+    def entity_colors(self, goal: int) -> list[tuple[float, float, float]]:
+        colors = super().entity_colors(goal)
+        colors[1] = tuple(min(c + 0.45, 1.0) for c in LANDMARK_COLORS[goal])  # the listener wears its goal's colour
         return colors

@@ -11,13 +11,14 @@ receives ``sum_i r_i``.  mpe2's (``rules="mpe2"``, ``local_ratio=0.5``):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from troupe_envs._utils.params import param
 from troupe_envs.mpe.scenario import AgentSpec, LandmarkSpec, Layout, MPEConfig, Scenario
-from troupe_envs.mpe.world import World
+from troupe_envs.mpe.world import World, ordered_sum
 
 
 @dataclass(frozen=True)
@@ -43,10 +44,10 @@ class Spread(Scenario):
         self._landmarks = slice(n_agents, 2 * n_agents)
         self._touching = 2 * 0.15  # two agents overlap below this distance
 
-    def reset(self, rng: np.random.Generator, world: World) -> None:
-        world.pos[:] = rng.uniform(-1.0, 1.0, (world.n_entities, 2))
+    def reset(self, world: World, envs: np.ndarray, rngs: Sequence[np.random.Generator]) -> None:
+        world.place(envs, [rng.uniform(-1.0, 1.0, (world.n_entities, 2)) for rng in rngs])
 
-    def observation_indices(self, layout: Layout) -> list[np.ndarray]:
+    def observation_indices(self, layout: Layout, goal: int) -> list[np.ndarray]:
         n = self.n_agents
         out = []
         for i in range(n):
@@ -59,8 +60,8 @@ class Spread(Scenario):
 
     def rewards(self, world: World) -> np.ndarray:
         dist = world.dist
-        cover = dist[self._agents, self._landmarks].min(axis=0).sum()
-        collisions = (dist[self._agents, self._agents] < self._touching).sum(axis=1)
+        cover = ordered_sum(dist[:, self._landmarks].min(axis=0))
+        collisions = (dist[:, self._agents] < self._touching).sum(axis=1)
         if self.original:
             return -cover - collisions
         return -0.5 * cover - 0.5 * (collisions - 1)  # mpe2: half global, half local without itself

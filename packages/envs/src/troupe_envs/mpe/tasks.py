@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from functools import partial
 
 from troupe_envs._utils.family import Family
-from troupe_envs.mpe import FAMILIES, SCENARIOS, MPEConfig, MPEEnv
+from troupe_envs.mpe import FAMILIES, SCENARIOS, MPEConfig, MPEEnv, MPEVectorEnv, Scenario
 from troupe_envs.mpe.adversary import AdversaryConfig
 from troupe_envs.mpe.predator_prey import PredatorPreyConfig
 from troupe_envs.mpe.pretrained import Opponent, load
@@ -51,6 +51,25 @@ PRETRAINED_TASKS = (
 )
 
 
+def _pretrained_scenario(
+    scenario: str, agent: str, config: AdversaryPTConfig | PredatorPreyPTConfig, task_id: str | None
+) -> Scenario:
+    """``scenario`` with ``agent`` played by the shipped ``config.opponent`` (unless ``opponent_policy`` names it)."""
+    policies = dict(config.opponent_policy or {})
+    pretrained = None if agent in policies else load(scenario, config.opponent)
+    if pretrained is not None:
+        policies = {agent: pretrained.continuous if config.continuous_actions else pretrained, **policies}
+    played = SCENARIOS[scenario](dataclasses.replace(config, opponent_policy=policies))
+    size = played.observation_sizes()[[a.name for a in played.agents].index(agent)]
+    if pretrained is not None and size != pretrained.obs_dim:
+        raise ValueError(
+            f"{task_id or scenario}: the pretrained {agent} was trained on {pretrained.info.get('task')} and takes "
+            f"{pretrained.obs_dim} observation values, but these parameters give it {size}; keep the scenario's "
+            f"sizes or play {agent} with your own opponent_policy"
+        )
+    return played
+
+
 def _against_pretrained(
     scenario: str,
     agent: str,
@@ -58,21 +77,22 @@ def _against_pretrained(
     render_mode: str | None = None,
     task_id: str | None = None,
 ) -> MPEEnv:
-    """``scenario`` with ``agent`` played by the shipped ``config.opponent`` (unless ``opponent_policy`` names it)."""
-    policies = dict(config.opponent_policy or {})
-    pretrained = None if agent in policies else load(scenario, config.opponent)
-    if pretrained is not None:
-        policies = {agent: pretrained.one_hot if config.continuous_actions else pretrained, **policies}
-    config = dataclasses.replace(config, opponent_policy=policies)
-    env = MPEEnv(SCENARIOS[scenario](config), render_mode=render_mode, task_id=task_id)
-    size = env.all_observation_spaces[agent].shape[0]
-    if pretrained is not None and size != pretrained.obs_dim:
-        raise ValueError(
-            f"{task_id or scenario}: the pretrained {agent} was trained on {pretrained.info.get('task')} and takes "
-            f"{pretrained.obs_dim} observation values, but these parameters give it {size}; keep the scenario's "
-            f"sizes or play {agent} with your own opponent_policy"
-        )
-    return env
+    """The single env of a ``-pt`` task."""
+    return MPEEnv(_pretrained_scenario(scenario, agent, config, task_id), render_mode=render_mode, task_id=task_id)
+
+
+def _vector_against_pretrained(
+    scenario: str,
+    agent: str,
+    config: AdversaryPTConfig | PredatorPreyPTConfig,
+    num_envs: int,
+    render_mode: str | None = None,
+    task_id: str | None = None,
+    seed: int | None = None,
+) -> MPEVectorEnv:
+    """The vector env of a ``-pt`` task: the pretrained opponent acts for every copy in one forward pass."""
+    played = _pretrained_scenario(scenario, agent, config, task_id)
+    return MPEVectorEnv(played, num_envs, render_mode=render_mode, task_id=task_id, seed=seed, config=config)
 
 
 def register_mpe_tasks() -> None:
@@ -88,7 +108,11 @@ def register_mpe_tasks() -> None:
     for task_id, scenario, agent, description in PRETRAINED_TASKS:
         register(
             task_id,
-            Family(PT_CONFIGS[scenario], partial(_against_pretrained, scenario, agent)),
+            Family(
+                PT_CONFIGS[scenario],
+                partial(_against_pretrained, scenario, agent),
+                vector=partial(_vector_against_pretrained, scenario, agent),
+            ),
             dict(max_cycles=25, continuous_actions=False),
             tags=("paper", "paper-later"),
             description=description,

@@ -1,17 +1,31 @@
-"""The rules of the multi-robot warehouse: moving, turning, loading, delivering.
+"""The rules of the multi-robot warehouse over a batch of copies: moving, turning, loading, delivering.
 
-State lives in flat Python lists over the cells (``cell = y * cols + x``):
-which agent (``agent_at``) and which shelf (``shelf_at``, carried shelves
-included) is where.  Random draws replay the original ``rware`` 2.0.0 call for
-call, so the same seed gives the same start and the same requests.
+Every array has the copies on its first axis.  Cells are flat indices
+``y * cols + x``; the grids ``agent_at`` (robot index + 1, or 0) and
+``shelf_at`` (shelf id + 1, or 0; carried shelves included) have one more
+cell, off the floor, that is always empty, and ``requested`` one more shelf
+in front, column 0, "no shelf", that is never requested, so that both are
+indexed by what the grids hold.  The single env is the batch of one copy
+(:class:`~troupe_envs.rware.env.RWAREEnv`), the vector env the same rules with
+many (:class:`~troupe_envs.rware.env.RWAREVectorEnv`).  Random draws replay the
+original ``rware`` 2.0.0 call for call, each copy from its own generator, so
+the same seed gives the same start and the same requests.
 """
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Sequence
+from typing import Any
 
+import numpy as np
+from gymnasium import spaces
+
+from troupe_envs._utils.batched import ALL, BatchedGame, Envs
+from troupe_envs.rware import observations
 from troupe_envs.rware.config import RWAREConfig
 from troupe_envs.rware.layout import Layout
+from troupe_envs.rware.moves import resolve_moves
+from troupe_envs.rware.view import GameCopy
 
 NOOP, FORWARD, LEFT, RIGHT, TOGGLE_LOAD = range(5)
 ACTION_NAMES = ("NOOP", "FORWARD", "LEFT", "RIGHT", "TOGGLE_LOAD")
@@ -20,250 +34,245 @@ UP, DOWN, LEFT_DIR, RIGHT_DIR = range(4)  # headings, as the original's Directio
 _CLOCKWISE = (UP, RIGHT_DIR, DOWN, LEFT_DIR)
 TURN_RIGHT = tuple(_CLOCKWISE[(_CLOCKWISE.index(d) + 1) % 4] for d in range(4))
 TURN_LEFT = tuple(_CLOCKWISE[(_CLOCKWISE.index(d) - 1) % 4] for d in range(4))
+# the heading after each action, by [action, heading]
+_TURN = np.array([TURN_LEFT if a == LEFT else TURN_RIGHT if a == RIGHT else tuple(range(4)) for a in range(5)])
 
 
-class WarehouseGame:
-    """One warehouse: ``reset(rng)`` spawns, ``step(actions, rng)`` applies the rules."""
+class WarehouseGame(BatchedGame):
+    """``num_envs`` warehouses: ``reset(envs, rngs)`` spawns, ``step(actions)`` applies the rules."""
 
-    def __init__(self, config: RWAREConfig, layout: Layout) -> None:
+    def __init__(self, config: RWAREConfig, num_envs: int = 1) -> None:
+        super().__init__(num_envs)
         self.config = config
-        self.layout = layout
-        self.rows, self.cols = layout.rows, layout.cols
-        self.n = config.n_agents
-        self.highway = [h for row in layout.highway for h in row]
-        self.goal_cells = [y * self.cols + x for x, y in layout.goals]
-        self.home_cells = [y * self.cols + x for x, y in layout.shelf_cells]  # shelf id -> start cell
-        self.n_shelves = len(self.home_cells)
-        if self.n > self.rows * self.cols:
-            raise ValueError(f"rware: n_agents={self.n} robots do not fit in a {self.rows}x{self.cols} warehouse")
-        if config.queue_size >= self.n_shelves:
+        if config.layout is not None:
+            self.layout = layout = Layout.parse(config.layout)
+        else:
+            self.layout = layout = Layout.generate(config.shelf_columns, config.shelf_rows, config.column_height)
+        self.rows, self.cols = rows, cols = layout.rows, layout.cols
+        self.cells = cells = rows * cols
+        self.n = n = config.n_agents
+        home = np.array([y * cols + x for x, y in layout.shelf_cells], np.int64)  # shelf id -> start cell
+        self.n_shelves = shelves = len(home)
+        if n > cells:
+            raise ValueError(f"rware: n_agents={n} robots do not fit in a {rows}x{cols} warehouse")
+        if config.queue_size >= shelves:
             raise ValueError(
-                f"rware: request_queue_size {config.queue_size} must be below the {self.n_shelves} shelves, "
+                f"rware: request_queue_size {config.queue_size} must be below the {shelves} shelves, "
                 "so that a delivered request can be replaced by an unrequested shelf"
             )
-        # forward target of each (cell, heading), clamped to the grid as the original
-        self.ahead = [[self._clamped(cell, d) for d in range(4)] for cell in range(self.rows * self.cols)]
-        self.cell = [0] * self.n
-        self.dir = [UP] * self.n
-        self.carrying = [-1] * self.n  # shelf id or -1
-        self.has_delivered = [False] * self.n
-        self.message = [[0] * config.msg_bits for _ in range(self.n)]
-        self.shelf_cell: list[int] = []
-        self.agent_at: list[int] = []  # agent index + 1, or 0
-        self.shelf_at: list[int] = []  # shelf id + 1, or 0
-        self.requests: list[int] = []  # requested shelf ids, in queue order
-        self.requested: list[bool] = []
-        self.current_step = 0
-        self.inactive_steps = 0
-        self.last_tie = False
+        self.max_cycles = config.max_cycles
+        self.agents = tuple(f"agent_{i}" for i in range(n))
+        bits = config.msg_bits
+        self.action_space = spaces.MultiDiscrete([5] + [2] * bits) if bits else spaces.Discrete(5)
+        self.observation_space = observations.observation_space(config, rows, cols)
+        self._array_space = observations.array_space(config, rows, cols)
+        self.state_space = observations.state_space(n, shelves)
+        self._observe = observations.Observer(config, layout)
+        self.highway = np.array(layout.highway).ravel()  # whether each cell is a corridor
+        self.goal_cells = [y * cols + x for x, y in layout.goals]
+        self._goal_array = np.array(self.goal_cells)
+        y, x = np.divmod(np.arange(cells), cols)
+        #: the cell ahead of each (cell, heading), clamped to the floor as the original
+        up, down = np.maximum(y - 1, 0) * cols + x, np.minimum(y + 1, rows - 1) * cols + x
+        left, right = y * cols + np.maximum(x - 1, 0), y * cols + np.minimum(x + 1, cols - 1)
+        self.ahead = np.stack([up, down, left, right], axis=1)
+        self.home_cells = home
+        self._mask_width = 5 + 2 * bits  # MultiDiscrete masks side by side
+        #: where each copy's row starts in the flattened grids and in the flattened ``requested``
+        self.grid_offsets = np.arange(num_envs) * (cells + 1)
+        self.shelf_offsets = np.arange(num_envs) * (shelves + 1)
+        self._robot_offsets = (np.arange(num_envs) * n)[:, None]
+        # the state of every copy
+        self.cell = np.zeros((num_envs, n), np.int64)
+        self.dir = np.zeros((num_envs, n), np.int64)
+        self.carrying = np.full((num_envs, n), -1, np.int64)  # shelf id or -1
+        self.has_delivered = np.zeros((num_envs, n), bool)
+        self.message = np.zeros((num_envs, n, bits), np.int64)
+        self.shelf_cell = np.tile(home, (num_envs, 1))
+        self.requests = np.zeros((num_envs, config.queue_size), np.int64)  # requested shelf ids, in queue order
+        self.requested = np.zeros((num_envs, shelves + 1), bool)
+        self.agent_at = np.zeros((num_envs, cells + 1), np.int64)
+        self.shelf_at = np.zeros((num_envs, cells + 1), np.int64)
+        self.inactive_steps = np.zeros(num_envs, np.int64)
+        #: whether the last step broke a tie between equally long chains of moves
+        self.last_tie = np.zeros(num_envs, bool)
 
-    def _clamped(self, cell: int, d: int) -> int:
-        y, x = divmod(cell, self.cols)
-        if d == UP:
-            y = max(0, y - 1)
-        elif d == DOWN:
-            y = min(self.rows - 1, y + 1)
-        elif d == LEFT_DIR:
-            x = max(0, x - 1)
-        else:
-            x = min(self.cols - 1, x + 1)
-        return y * self.cols + x
+    # ----------------------------------------------------------------- reset
+    def reset(self, envs: np.ndarray, rngs: Sequence[np.random.Generator]) -> None:
+        if not len(envs):
+            return
+        n, queue = self.n, self.config.queue_size
+        cells, shelves = self.cells, self.n_shelves
+        draws = [
+            (rng.choice(cells, size=n, replace=False), rng.choice(4, size=n), rng.choice(shelves, queue, replace=False))
+            for rng in rngs
+        ]
+        self.cell[envs] = [spots for spots, _, _ in draws]
+        self.dir[envs] = [headings for _, headings, _ in draws]
+        self.requests[envs] = [requests for _, _, requests in draws]
+        self.carrying[envs] = -1
+        self.has_delivered[envs] = False
+        self.message[envs] = 0
+        self.shelf_cell[envs] = self.home_cells
+        self.steps[envs] = 0
+        self.inactive_steps[envs] = 0
+        self._placed(envs)
 
-    # ------------------------------------------------------------------ reset
-    def reset(self, rng: np.random.Generator) -> None:
-        n, cells = self.n, self.rows * self.cols
-        self.cell = rng.choice(cells, size=n, replace=False).tolist()
-        self.dir = rng.choice(4, size=n).tolist()
-        self.carrying = [-1] * n
-        self.has_delivered = [False] * n
-        self.message = [[0] * self.config.msg_bits for _ in range(n)]
-        self.shelf_cell = list(self.home_cells)
-        self.requests = rng.choice(self.n_shelves, size=self.config.queue_size, replace=False).tolist()
-        self.requested = [False] * self.n_shelves
-        for s in self.requests:
-            self.requested[s] = True
-        self.current_step = 0
-        self.inactive_steps = 0
-        self._recalc_grid()
+    def _placed(self, envs: np.ndarray) -> None:
+        """The grids and the request flags of copies ``envs`` from their robots, shelves and requests."""
+        at = np.arange(len(envs))[:, None]
+        agent_at = np.zeros((len(envs), self.cells + 1), np.int64)
+        agent_at[at, self.cell[envs]] = np.arange(1, self.n + 1)
+        self.agent_at[envs] = agent_at
+        shelf_at = np.zeros((len(envs), self.cells + 1), np.int64)
+        shelf_at[at, self.shelf_cell[envs]] = np.arange(1, self.n_shelves + 1)
+        self.shelf_at[envs] = shelf_at
+        requested = np.zeros((len(envs), self.n_shelves + 1), bool)
+        requested[at, self.requests[envs] + 1] = True
+        self.requested[envs] = requested
 
-    def _recalc_grid(self) -> None:
-        cells = self.rows * self.cols
-        self.shelf_at = shelf_at = [0] * cells
-        for s, cell in enumerate(self.shelf_cell):
-            shelf_at[cell] = s + 1
-        self.agent_at = agent_at = [0] * cells
-        for i, cell in enumerate(self.cell):
-            agent_at[cell] = i + 1
+    # ------------------------------------------------------------------ step
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Apply one joint action per copy (ints in 0..4; with message bits ``[..., 1 + msg_bits]``, the move
+        first).  Moves resolve on the state before the step (:mod:`~troupe_envs.rware.moves`), and so does
+        loading: TOGGLE_LOAD picks up the shelf under an unloaded robot and puts a carried one down off the
+        corridors.  Then requested shelves on goals are delivered."""
+        if self.config.msg_bits:
+            self.message[:] = actions[..., 1:]
+            actions = actions[..., 0]
+        cell, carrying = self.cell, self.carrying
+        rewards = np.zeros(cell.shape)
+        target = np.where(actions == FORWARD, self.ahead[cell, self.dir], cell)
+        there = target + self.grid_offsets[:, None]
+        ahead = self.agent_at.take(there) - 1  # the robot in each target cell, or -1
+        loaded = carrying >= 0
+        if np.count_nonzero(loaded):  # a loaded robot cannot drive under a standing shelf
+            ahead_loaded = (ahead >= 0) & (carrying.take(np.maximum(ahead, 0) + self._robot_offsets) >= 0)
+            blocked = loaded & (target != cell) & (self.shelf_at.take(there) > 0) & ~ahead_loaded
+            target = np.where(blocked, cell, target)
+        moving, self.last_tie = resolve_moves(cell, target, ahead, self.cols)
+        toggles = actions == TOGGLE_LOAD
+        if np.count_nonzero(toggles):
+            self._toggle(toggles, loaded, rewards)
+        if np.count_nonzero(moving):
+            self._move(moving, target)
+        self.dir = _TURN[actions, self.dir]
+        delivered = self._deliver(rewards)
+        self.inactive_steps += 1
+        if delivered is not None:
+            self.inactive_steps[delivered] = 0
+        terminated = np.zeros(self.num_envs, bool)
+        truncated = self.time_limit(terminated)
+        if self.config.max_inactivity_steps is not None:
+            truncated |= self.inactive_steps >= self.config.max_inactivity_steps
+        return rewards, terminated, truncated
 
-    # ------------------------------------------------------------------- step
-    def step(
-        self, actions: list[int], rng: np.random.Generator, messages: list[list[int]] | None = None
-    ) -> list[float]:
-        """Apply one joint action (ints in 0..4) and return each agent's reward."""
-        n = self.n
-        if messages is not None:
-            self.message = messages
-        moving = self._resolve_moves(actions)
-        rewards = [0.0] * n
-        two_stage = self.config.reward_type == "two_stage"
-        for i in range(n):
-            a = actions[i]
-            if a == FORWARD:
-                if moving[i]:
-                    self.cell[i] = target = self.ahead[self.cell[i]][self.dir[i]]
-                    if self.carrying[i] >= 0:
-                        self.shelf_cell[self.carrying[i]] = target
-            elif a == LEFT:
-                self.dir[i] = TURN_LEFT[self.dir[i]]
-            elif a == RIGHT:
-                self.dir[i] = TURN_RIGHT[self.dir[i]]
-            elif a == TOGGLE_LOAD:
-                cell = self.cell[i]
-                if self.carrying[i] < 0:
-                    shelf = self.shelf_at[cell]  # the grid of the previous state, as the original
-                    if shelf:
-                        self.carrying[i] = shelf - 1
-                elif not self.highway[cell]:
-                    self.carrying[i] = -1
-                    if self.has_delivered[i] and two_stage:
-                        rewards[i] += 0.5
-                    self.has_delivered[i] = False
-        self._recalc_grid()
-        delivered = self._deliver(rewards, rng)
-        self.inactive_steps = 0 if delivered else self.inactive_steps + 1
-        self.current_step += 1
-        return rewards
+    def _toggle(self, toggles: np.ndarray, loaded: np.ndarray, rewards: np.ndarray) -> None:
+        under = self.shelf_at.take(self.cell + self.grid_offsets[:, None])  # toggling robots stay where they are
+        pick = toggles & ~loaded & (under > 0)
+        drop = toggles & loaded & ~self.highway[self.cell]
+        if self.config.reward_type == "two_stage":
+            rewards += 0.5 * (drop & self.has_delivered)
+        self.has_delivered &= ~drop
+        self.carrying = np.where(pick, under - 1, np.where(drop, -1, self.carrying))
 
-    def _resolve_moves(self, actions: list[int]) -> list[bool]:
-        """Which FORWARD agents move, by the original's rules on the graph of moves.
+    def _move(self, moving: np.ndarray, target: np.ndarray) -> None:
+        """Move the robots that move, and the shelves they carry, and update the grids."""
+        envs, robots = np.nonzero(moving)
+        old, new = self.cell[envs, robots], target[envs, robots]
+        self.agent_at[envs, old] = 0
+        self.agent_at[envs, new] = robots + 1
+        self.cell[envs, robots] = new
+        shelf = self.carrying[envs, robots]
+        loaded = shelf >= 0
+        if loaded.any():
+            envs, old, new, shelf = envs[loaded], old[loaded], new[loaded], shelf[loaded]
+            self.shelf_at[envs, old] = 0
+            self.shelf_at[envs, new] = shelf + 1
+            self.shelf_cell[envs, shelf] = new
 
-        Each agent points from its cell to its target (its own cell unless it
-        moves; a loaded agent heading for a standing shelf stays).  Every chain
-        of agents ends at a staying agent (nobody moves into it), in a cycle (a
-        cycle of 3 or more moves together; a head-on swap fails as a whole) or
-        at an empty cell (the longest chain into it moves, the other branches
-        wait).  Between equally long branches the original's networkx call picks
-        the branch whose cell comes first in the node order of its subgraph copy,
-        which :func:`networkx_node_rank` reproduces; ``self.last_tie`` records
-        that such a choice was made.
-        """
-        n, cell, agent_at = self.n, self.cell, self.agent_at
-        target = self._targets(actions)
-        self.last_tie = False
-        moving = [False] * n
-        into: dict[int, list[int]] = {}  # cell -> movers heading there, by index
-        for i in range(n):
-            if target[i] != cell[i]:
-                into.setdefault(target[i], []).append(i)
-        if not into:
-            return moving
-        done = [False] * n
-        for i in range(n):
-            if done[i] or target[i] == cell[i]:
-                continue
-            path: list[int] = []
-            position: dict[int, int] = {}
-            j = i
-            while True:
-                if done[j]:  # joins a chain already resolved
-                    break
-                if j in position:  # a cycle
-                    cycle = path[position[j] :]
-                    if len(cycle) >= 3:
-                        for k in cycle:
-                            moving[k] = True
-                    break
-                position[j] = len(path)
-                path.append(j)
-                if target[j] == cell[j]:  # a staying agent blocks the chain
-                    break
-                ahead = agent_at[target[j]]
-                if not ahead:  # the chain reaches an empty cell
-                    for k in self._longest_chain(target[j], into, target):
-                        moving[k] = True
-                    break
-                j = ahead - 1
-            for k in path:
-                done[k] = True
-        return moving
-
-    def _targets(self, actions: list[int]) -> list[int]:
-        """Each agent's target cell (its own unless it moves forward and may try)."""
-        cell, agent_at, shelf_at, carrying = self.cell, self.agent_at, self.shelf_at, self.carrying
-        target = [0] * self.n
-        for i in range(self.n):
-            start = cell[i]
-            t = self.ahead[start][self.dir[i]] if actions[i] == FORWARD else start
-            if carrying[i] >= 0 and t != start and shelf_at[t]:
-                other = agent_at[t]
-                if not (other and carrying[other - 1] >= 0):
-                    t = start  # a loaded robot cannot drive under a standing shelf
-            target[i] = t
-        return target
-
-    def _longest_chain(self, sink: int, into: dict[int, list[int]], target: list[int]) -> list[int]:
-        """The agents on the longest chain of moves that ends in the empty cell ``sink``."""
-        cell = self.cell
-        height: dict[int, int] = {}
-        rank: dict[int, int] | None = None
-
-        def chain_length(k: int) -> int:  # k and the agents queueing behind it
-            if k not in height:
-                height[k] = 1 + max((chain_length(q) for q in into.get(cell[k], ())), default=0)
-            return height[k]
-
-        chain = []
-        c = sink
-        while c in into:
-            preds = into[c]
-            lengths = [chain_length(k) for k in preds]
-            best = max(lengths)
-            tied = [k for k, length in zip(preds, lengths) if length == best]
-            if len(tied) > 1:
-                self.last_tie = True
-                if rank is None:
-                    rank = networkx_node_rank(cell, target, sink, self.cols)
-                k = min(tied, key=lambda q: rank[cell[q]])
-            else:
-                k = tied[0]
-            chain.append(k)
-            c = cell[k]
-        return chain
-
-    def _deliver(self, rewards: list[float], rng: np.random.Generator) -> bool:
-        delivered = False
+    def _deliver(self, rewards: np.ndarray) -> np.ndarray | None:
+        """Fulfil the requests whose shelves stand on goals, goal by goal, each replaced by a uniformly drawn
+        unrequested shelf (the copy's generator, as the original: ``rng.choice`` of the unrequested count); which
+        copies delivered, None when none did."""
+        on_goals = self.shelf_at[:, self._goal_array] + self.shelf_offsets[:, None]
+        if not np.count_nonzero(self.requested.take(on_goals)):  # (a delivery can only follow another)
+            return None
+        delivered = np.zeros(self.num_envs, bool)
         reward_type = self.config.reward_type
         for goal in self.goal_cells:
-            shelf = self.shelf_at[goal] - 1
-            if shelf < 0 or not self.requested[shelf]:
+            shelf = self.shelf_at[:, goal]  # id + 1, or 0
+            hit = self.requested.take(shelf + self.shelf_offsets)
+            if not np.count_nonzero(hit):
                 continue
-            delivered = True
-            candidates = [s for s in range(self.n_shelves) if not self.requested[s]]
-            new = candidates[int(rng.choice(len(candidates)))]
-            self.requests[self.requests.index(shelf)] = new
-            self.requested[shelf] = False
-            self.requested[new] = True
-            agent = self.agent_at[goal] - 1
+            envs = np.flatnonzero(hit)
+            shelf = shelf[envs]
+            free = ~self.requested[envs, 1:]
+            counts = free.sum(axis=1).tolist()
+            picks = np.array([int(self.rngs[e].choice(c)) for e, c in zip(envs.tolist(), counts)])
+            new = (np.cumsum(free, axis=1) > picks[:, None]).argmax(axis=1) + 1
+            slot = (self.requests[envs] == (shelf - 1)[:, None]).argmax(axis=1)
+            self.requests[envs, slot] = new - 1
+            self.requested[envs, shelf] = False
+            self.requested[envs, new] = True
+            agent = self.agent_at[envs, goal] - 1
             if reward_type == "global":
-                for i in range(self.n):
-                    rewards[i] += 1.0
+                rewards[envs] += 1.0
             elif reward_type == "individual":
-                rewards[agent] += 1.0
+                rewards[envs, agent] += 1.0
             else:
-                self.has_delivered[agent] = True
-                rewards[agent] += 0.5
+                self.has_delivered[envs, agent] = True
+                rewards[envs, agent] += 0.5
+            delivered[envs] = True
         return delivered
 
-    # ---------------------------------------------------------------- helpers
+    # ------------------------------------------------------------ what is seen
+    def observations(self, envs: Envs = ALL) -> np.ndarray | dict[str, Any]:
+        return self._observe(self, envs)
+
+    @property
+    def array_observation_space(self) -> spaces.Space:
+        return self._array_space
+
+    def agent_observations(self, index: int = 0) -> list[Any]:
+        return self._observe.agent_observations(self.observations(ALL if self.num_envs == 1 else np.array([index])))
+
+    def action_masks(self, envs: Envs = ALL) -> np.ndarray:
+        """All ones: every action is always allowed (with message bits, the masks of ``[5, 2, ...]`` side by side)."""
+        return np.ones((len(self.cell[envs]), self.n, self._mask_width), np.int8)
+
+    def agent_action_masks(self) -> Sequence[Any]:
+        """Copy 0's masks as the single env hands them out; with message bits a tuple per agent, a mask for each
+        part of ``MultiDiscrete([5, 2, ...])``."""
+        masks = self.action_masks()[0]
+        if not self.config.msg_bits:
+            return masks
+        return [tuple(np.split(mask, np.arange(5, self._mask_width, 2))) for mask in masks]
+
+    def states(self, envs: Envs = ALL) -> np.ndarray:
+        return self._observe.state(self, envs)
+
+    def render_rgb(self, index: int) -> np.ndarray:
+        from troupe_envs.rware.rendering import render_rgb
+
+        return render_rgb(self.view(index))
+
+    def view(self, index: int) -> GameCopy:
+        """Copy ``index`` of the batch, read as plain Python values."""
+        return GameCopy(self, index)
+
+    # --------------------------------------------------------------- set_state
     def set_state(
         self,
+        index: int,
         agents: list[tuple[int, int, int]],
         carrying: list[int | None] | None = None,
         shelves: dict[int, tuple[int, int]] | None = None,
         requests: list[int] | None = None,
     ) -> None:
-        """Place agents as ``(x, y, heading)``; ``carrying[i]`` a shelf id or None;
-        ``shelves`` moves shelves ``{id: (x, y)}``; ``requests`` sets the queue.
+        """Place copy ``index``'s agents as ``(x, y, heading)``; ``carrying[i]`` a shelf id or None (None: nobody
+        carries); ``shelves`` moves shelves ``{id: (x, y)}``; ``requests`` sets the queue (``request_queue_size``
+        distinct shelf ids).
 
         For tests and hand-made situations.  A carried shelf is moved under its agent.
         """
@@ -278,80 +287,26 @@ class WarehouseGame:
             cells.append(y * self.cols + x)
         if len(set(cells)) != len(cells):
             raise ValueError("two agents share a cell")
-        self.cell = cells
-        self.dir = [d for _, _, d in agents]
+        shelf_cell = self.shelf_cell[index].tolist()
         for s, (x, y) in (shelves or {}).items():
-            self.shelf_cell[s] = y * self.cols + x
-        self.carrying = [-1 if c is None else c for c in (carrying or [None] * self.n)]
-        for i, s in enumerate(self.carrying):
+            shelf_cell[s] = y * self.cols + x
+        held = [-1 if c is None else c for c in (carrying or [None] * self.n)]
+        for i, s in enumerate(held):
             if s >= 0:
-                self.shelf_cell[s] = self.cell[i]
-        if len(set(self.shelf_cell)) != len(self.shelf_cell):
+                shelf_cell[s] = cells[i]
+        if len(set(shelf_cell)) != len(shelf_cell):
             raise ValueError("two shelves share a cell")
+        queue, shelves = self.config.queue_size, self.n_shelves
+        if requests is not None and (
+            len(set(requests)) != len(requests) or len(requests) != queue or not set(requests) <= set(range(shelves))
+        ):
+            raise ValueError(
+                f"requests must be {queue} distinct shelf ids in 0..{shelves - 1} (request_queue_size), got {requests}"
+            )
+        self.cell[index] = cells
+        self.dir[index] = [d for _, _, d in agents]
+        self.carrying[index] = held
+        self.shelf_cell[index] = shelf_cell
         if requests is not None:
-            self.requests = list(requests)
-            self.requested = [False] * self.n_shelves
-            for s in self.requests:
-                self.requested[s] = True
-        self._recalc_grid()
-
-
-def networkx_node_rank(cell: list[int], target: list[int], sink: int, cols: int) -> dict[int, int]:
-    """Rank of each cell of ``sink``'s component in the original's networkx subgraph copy.
-
-    The original builds ``nx.DiGraph`` edges (start -> target) agent by agent
-    with ``(x, y)`` tuple nodes, splits it with ``weakly_connected_components``
-    and copies each part with ``G.subgraph(part).copy()``; for a part with
-    fewer than half the graph's nodes that copy iterates a Python ``set`` of
-    the tuples, otherwise the graph's insertion order.  ``dag_longest_path``
-    then prefers, between equally long branches, the earlier node of that
-    order.  Building the same sets the same way reproduces the order.
-    """
-
-    def node(c: int) -> tuple[int, int]:
-        y, x = divmod(c, cols)
-        return x, y
-
-    order: dict[tuple[int, int], None] = {}
-    succ: dict[tuple[int, int], dict] = {}
-    pred: dict[tuple[int, int], dict] = {}
-    for start_cell, target_cell in zip(cell, target):
-        s, t = node(start_cell), node(target_cell)
-        for v in (s, t):
-            if v not in order:
-                order[v] = None
-                succ[v], pred[v] = {}, {}
-        succ[s][t] = None
-        pred[t][s] = None
-    total = len(order)
-
-    goal, seen_all, part = node(sink), set(), set()
-    for v in order:
-        if v not in seen_all:
-            part = _plain_bfs(succ, pred, v, total - len(seen_all))
-            seen_all.update(part)
-            if goal in part:
-                break
-    members = set(n for n in part if n in order)
-    ranked = [n for n in members if n in order] if 2 * len(members) < total else [n for n in order if n in members]
-    return {y * cols + x: r for r, (x, y) in enumerate(ranked)}
-
-
-def _plain_bfs(succ: dict, pred: dict, source: tuple[int, int], limit: int) -> set:
-    """networkx's weakly-connected BFS, building its ``seen`` set in the same order."""
-    seen = {source}
-    level = [source]
-    while level:
-        this, level = level, []
-        for v in this:
-            for w in succ[v]:
-                if w not in seen:
-                    seen.add(w)
-                    level.append(w)
-            for w in pred[v]:
-                if w not in seen:
-                    seen.add(w)
-                    level.append(w)
-            if len(seen) == limit:
-                return seen
-    return seen
+            self.requests[index] = requests
+        self._placed(np.array([index]))

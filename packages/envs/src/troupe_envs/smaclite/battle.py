@@ -1,85 +1,60 @@
-"""The battle simulation: unit discs that move, collide, shoot, heal and die, 16 game ticks per second.
+"""The battle simulation over a batch of copies: unit discs that move, collide, shoot, heal and die, 16 ticks/s.
+
+Every state array has the copies on its first axis and the units (allies
+first: they are the agents, then the enemies) on its second; a tick is a few
+dozen numpy operations over the whole batch.
 
 Every unit keeps a command: ``IDLE`` (stands, and fires at an opponent that is
 already within its weapon range), ``MOVE`` (walks to a point), ``ATTACK``
 (walks into range of one target and fires whenever its weapon is ready),
-``ATTACK_MOVE`` (the enemy AI: walks to a point and attacks the nearest
-opponent it sees on the way) or ``HEAL`` (medivacs).  A tick of ``1/16`` s
-picks targets, fires the weapons that are ready (in a random order drawn from
-the env's generator, so simultaneous kills resolve fairly), heals, moves the
-units and pushes overlapping ground units apart; an env step is 8 ticks.
-
-Damage follows StarCraft II: a hit does ``damage + bonus`` (bonus against the
-target's attribute), shields absorb it first, what reaches hit points is
-reduced by armour (to at least 0.5); shields regenerate after 10 s without
-damage.  Colossi hit every opponent on a line through the target; banelings
-burst on contact and die.
+``ATTACK_MOVE`` (the enemy AI: walks to the map's attack point and attacks the
+nearest opponent it sees on the way), ``HEAL`` (medivacs) or ``DEAD``.  A tick
+of 1/16 s picks targets, fires the weapons that are ready (in a random order,
+:mod:`~troupe_envs.smaclite.combat`), heals, moves the units and pushes
+overlapping ground units apart; an env step is 8 ticks.
 """
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 
+from troupe_envs._utils.batched import ALL, Envs
+from troupe_envs.smaclite import combat, movement
 from troupe_envs.smaclite.maps import MapSpec
 from troupe_envs.smaclite.units import (
     MEDIVAC_ENERGY_REGEN,
-    MEDIVAC_HEAL_COST,
-    MEDIVAC_HEAL_RATE,
     SHIELD_REGEN_DELAY,
     SHIELD_REGEN_RATE,
+    TICKS_PER_SECOND,
     UNIT_TYPES,
 )
 
-IDLE, MOVE, ATTACK, ATTACK_MOVE, HEAL = range(5)
+IDLE, MOVE, ATTACK, ATTACK_MOVE, HEAL, DEAD = range(6)
 TICKS_PER_STEP = 8
-DT = 1.0 / 16.0
+DT = 1.0 / TICKS_PER_SECOND
 MOVE_AMOUNT = 2.0
 SIGHT_RANGE = 9.0
 SHOOT_RANGE = 6.0  # SMAC's range for the attack actions (centre to centre)
-CROWDED = 0.1  # an overlap this deep gets another separation pass in the same tick ...
-MAX_PASSES = 4  # ... up to this many
-TOUCH = 0.05  # units closer than this (edge to edge) are in contact: a step does not press into them
 DIRECTIONS = np.array([[0.0, 1.0], [0.0, -1.0], [1.0, 0.0], [-1.0, 0.0]])  # north, south, east, west
-
-
-FIELD_RES = 4  # clearance samples per map unit
-
-
-def clearance_field(pathable: np.ndarray) -> np.ndarray:
-    """Distance from each sample point (``1/FIELD_RES`` apart) to the nearest wall cell (0 inside walls)."""
-    h, w = pathable.shape
-    ys, xs = np.nonzero(~pathable)
-    py = (np.arange(h * FIELD_RES) + 0.5) / FIELD_RES
-    px = (np.arange(w * FIELD_RES) + 0.5) / FIELD_RES
-    field = np.full((len(py), len(px)), np.inf)
-    for start in range(0, len(ys), 256):  # nearest point of each wall square, in chunks
-        cy, cx = ys[start : start + 256], xs[start : start + 256]
-        dy = np.maximum(np.maximum(cy[:, None] - py[None, :], py[None, :] - (cy[:, None] + 1)), 0.0)
-        dx = np.maximum(np.maximum(cx[:, None] - px[None, :], px[None, :] - (cx[:, None] + 1)), 0.0)
-        d = np.sqrt(dy[:, :, None] ** 2 + dx[:, None, :] ** 2).min(axis=0)
-        np.minimum(field, d, out=field)
-    return field
-
-
-@functools.lru_cache(maxsize=32)
-def _cached_clearance(pathable: bytes, shape: tuple[int, int]) -> np.ndarray:
-    field = clearance_field(np.frombuffer(pathable, bool).reshape(shape))
-    field.setflags(write=False)
-    return field
+# by command: looks for a target when it has none (IDLE, ATTACK_MOVE); walks after a target out of range;
+# walks to its point when it has no target; goes IDLE when its target lapses (ATTACK, HEAL)
+_SEEKS = np.array([True, False, False, True, False, False])
+_CHASES = np.array([False, False, True, True, True, False])
+_TO_POINT = np.array([False, True, False, True, False, False])
+_ORDERED = np.array([False, False, True, False, True, False])
 
 
 class Battle:
-    """The units of one map: ``[unit]`` arrays, allies first (they are the agents), then enemies."""
+    """The units of one map in ``num_envs`` copies: ``[copy, unit]`` arrays, allies first."""
 
-    def __init__(self, spec: MapSpec) -> None:
+    def __init__(self, spec: MapSpec, num_envs: int) -> None:
         self.spec = spec
+        self.num_envs = E = num_envs
         types = [UNIT_TYPES[u] for u in (*spec.allies, *spec.enemies)]
         self.types = types
         self.n_agents, self.n_enemies = spec.n_agents, spec.n_enemies
-        U = len(types)
-        self.n_units = U
+        self.n_units = U = len(types)
+        # per unit, the same in every copy
         self.team = np.array([0] * self.n_agents + [1] * self.n_enemies)
         col = lambda name: np.array([getattr(t, name) for t in types], np.float64)  # noqa: E731
         self.hp_max, self.shield_max, self.armor = col("hp"), col("shield"), col("armor")
@@ -90,293 +65,212 @@ class Battle:
         self.splash_radius = col("splash_radius")
         self.healer = np.array([t.healer for t in types])
         self.flying = np.array([t.flying for t in types])
-        self.static = self.speed <= 0
+        self.mobile = self.speed > 0  # spine crawlers do not move
         self.biological = np.array(["biological" in t.attributes for t in types])
         self.line_splash = np.array([t.splash == "line" for t in types])
         self.burst = np.array([t.splash == "burst" for t in types])
-        # bonus_vs[i, j]: whether attacker i's bonus applies to target j
-        self.bonus_vs = np.array([[bool(a.bonus_vs) and a.bonus_vs in b.attributes for b in types] for a in types])
-        self.hit_damage = self.damage[:, None] + self.bonus[:, None] * self.bonus_vs  # [attacker, target]
+        bonus_vs = np.array([[bool(a.bonus_vs) and a.bonus_vs in b.attributes for b in types] for a in types])
+        self.hit_damage = self.damage[:, None] + self.bonus[:, None] * bonus_vs  # [attacker, target]
         self.opponent = self.team[:, None] != self.team[None, :]
-        self.ground = ~self.flying
         self.pair_radius = self.radius[:, None] + self.radius[None, :]
-        weight = np.where(self.static, 0.0, 1.0)
+        self.pair_radius32 = self.pair_radius.astype(np.float32)
+        weight = self.mobile.astype(np.float64)
         # how much of an overlap unit i gives way to unit j: half, all of it against a static unit
-        self.give_way = weight[:, None] / np.maximum(weight[:, None] + weight[None, :], 1e-9)
-        self.attack_point = spec.ally_pos.mean(axis=0)
-        self.pathable = spec.pathable
-        self.walls = not spec.pathable.all()
-        self.clearance = _cached_clearance(spec.pathable.tobytes(), spec.pathable.shape) if self.walls else None
-        self.mobile = ~self.static
-        self.rows = np.arange(U)
-        self.flat_rows = self.rows * U
+        self.give_way = (weight[:, None] / np.maximum(weight[:, None] + weight[None, :], 1e-9)).astype(np.float32)
+        same_team = ~self.opponent & ~np.eye(U, dtype=bool)
+        # whom a unit may target: opponents, or (medivacs) the biological allies it may heal
+        self.seeks = np.where(self.healer[:, None], same_team & self.biological[None, :], self.opponent)
+        # how far (centre to centre) a unit's target may be, by the unit's command: an idle unit keeps and looks
+        # for targets within its weapon range (edge to edge), an attack-moving one within sight (medivacs: their
+        # reach), an attacking or healing one keeps its target wherever it goes; moving and dead ones have none
+        in_range = self.weapon_range[:, None] + self.pair_radius
+        self._reach = np.full((6, U, U), -np.inf, np.float32)
+        self._reach[IDLE] = in_range
+        self._reach[ATTACK_MOVE] = np.where(self.healer[:, None], in_range, SIGHT_RANGE)
+        self._reach[ATTACK] = self._reach[HEAL] = np.inf
+        self._unit_rows = np.arange(U)
+        #: each pair's reach for the current commands and lives (:attr:`_reach` where the target may be taken)
+        self._reach_now = np.full((E, U, U), -np.inf, np.float32)
+        self._stale = np.ones(E, bool)  # the copies whose reach must be worked out again
         self.any_healer = bool(self.healer.any())
         self.any_shield = bool((self.shield_max > 0).any())
-        same_team = ~self.opponent
-        np.fill_diagonal(same_team, False)
-        self.heal_pairs = same_team & self.biological[None, :]  # [medivac, ally it may heal]
-        self.upper = np.array([spec.width, spec.height]) - self.radius[:, None]
-        self.reset()
+        self.healers = np.flatnonzero(self.healer).tolist()
+        self.attack_point = spec.attack_point
+        self.pathable = spec.pathable
+        self.size = np.array([spec.width, spec.height])
+        self.ground = ~self.flying
+        self.terrain = movement.Terrain(spec, self.radius, self.flying)
+        # a nudge far below any distance, along x: units on one spot separate (the later one to the right),
+        # and no distance is 0 (a unit is 1e-9 east of itself)
+        self._tie = np.where(np.arange(U)[None, :] < np.arange(U)[:, None], -1e-9, 1e-9).astype(np.float32)
+        self.pair_base = (np.arange(E * U) * U).reshape(E, U)  # (copy, unit, 0) in a flattened [E, U, U] array
+        self._planes = (np.arange(E * 2) * U).reshape(E, 2, 1)  # (copy, axis, 0) in a flattened [E, 2, U] array
+        self._move_x, self._move_y = MOVE_AMOUNT * DIRECTIONS[:, 0], MOVE_AMOUNT * DIRECTIONS[:, 1]
+        # the state of every copy; positions as planes of x and y, ``[copy, axis, unit]``
+        self.xy = np.zeros((E, 2, U))
+        self.hp = np.zeros((E, U))
+        self.shield = np.zeros((E, U))
+        self.energy = np.zeros((E, U))
+        self.cooldown = np.zeros((E, U))
+        self.alive = np.zeros((E, U), bool)
+        self.last_hit = np.full((E, U), -np.inf)  # on the clock
+        self.command = np.full((E, U), DEAD)
+        self.target = np.full((E, U), -1)
+        self.point = np.zeros((E, 2, U))  # where a MOVE or ATTACK_MOVE goes
+        self.solid_pairs = np.zeros((E, U, U), bool)  # distinct live ground units (the ones that collide)
+        self.overlapping = np.ones(E, bool)
+        #: game time in seconds, shared by the copies (only differences matter: shields' regeneration)
+        self.clock = 0.0
+        #: each copy's key for the order of its volleys (drawn at reset, :func:`combat.fire_order`)
+        self.keys = np.zeros(E, np.uint64)
+        self._start = np.concatenate([spec.ally_pos, spec.enemy_pos]).T
+        self._start_command = np.where(self.team == 1, ATTACK_MOVE, IDLE)
+        self.measure()
 
     # ------------------------------------------------------------------ reset
-    def reset(self) -> None:
-        """The map's start (it draws nothing: a battle's randomness is the order of each tick's volleys)."""
-        spec = self.spec
-        self.pos = np.concatenate([spec.ally_pos, spec.enemy_pos]).copy()
-        self.hp = self.hp_max.copy()
-        self.shield = self.shield_max.copy()
-        self.energy = self.start_energy.copy()
-        self.cooldown = np.zeros(self.n_units)
-        self.alive = np.ones(self.n_units, bool)
-        self.last_hit = np.full(self.n_units, -np.inf)
-        self.time = 0.0
-        self.command = np.full(self.n_units, IDLE)
-        self.command[self.n_agents :] = ATTACK_MOVE
-        self.target = np.full(self.n_units, -1)
-        self.point = np.repeat(self.attack_point[None], self.n_units, axis=0)
-        self._update_solid()
-        self._overlapping = True
-        for _ in range(10):
-            self._separate(moved=True)
-        self._measure()
+    def reset(self, envs: np.ndarray) -> None:
+        """The map's start in copies ``envs``."""
+        self.xy[envs] = self._start
+        self.hp[envs] = self.hp_max
+        self.shield[envs] = self.shield_max
+        self.energy[envs] = self.start_energy
+        self.cooldown[envs] = 0.0
+        self.alive[envs] = True
+        self.last_hit[envs] = -np.inf
+        self.command[envs] = self._start_command
+        self.target[envs] = -1
+        self.point[envs] = self.attack_point[:, None]
+        self.overlapping[envs] = True
+        self.update_solid(envs)
+        self.measure(envs)
+        self._stale[envs] = True
 
-    def _update_solid(self) -> None:
-        """Pairs of distinct live ground units (the ones that collide); kept until a unit dies."""
-        solid = self.alive & self.ground
-        self.solid_pairs = solid[:, None] & solid[None, :]
-        np.fill_diagonal(self.solid_pairs, False)
+    def kill(self, copies: np.ndarray, units: np.ndarray) -> None:
+        """Unit ``units[k]`` of copy ``copies[k]`` dies: no hit points or shields, no command, no target."""
+        self.hp[copies, units] = 0.0
+        self.shield[copies, units] = 0.0
+        self.alive[copies, units] = False
+        self.command[copies, units] = DEAD
+        self.target[copies, units] = -1
+        self.update_solid(np.unique(copies))
+        self._stale[copies] = True
+
+    def update_solid(self, envs: np.ndarray) -> None:
+        """The colliding pairs of copies ``envs`` (after deaths)."""
+        solid = self.alive[envs] & ~self.flying
+        pairs = solid[:, :, None] & solid[:, None, :]
+        pairs[:, self._unit_rows, self._unit_rows] = False
+        self.solid_pairs[envs] = pairs
 
     # ---------------------------------------------------------------- orders
-    def order(self, agent: int, action: int) -> None:
-        """Agent ``agent`` takes SMAC action ``action`` (checked by the env against the mask)."""
-        if action == 0 or not self.alive[agent]:
-            return
-        if action == 1:
-            self.command[agent], self.target[agent] = IDLE, -1
-        elif action < 6:
-            self.command[agent], self.target[agent] = MOVE, -1
-            self.point[agent] = self.pos[agent] + MOVE_AMOUNT * DIRECTIONS[action - 2]
-        elif self.healer[agent]:
-            self.command[agent], self.target[agent] = HEAL, action - 6
-        else:
-            self.command[agent], self.target[agent] = ATTACK, self.n_agents + action - 6
-
-    def can_move_all(self) -> np.ndarray:
-        """Whether the point half a move away is open ground: ``[unit, direction]`` (SMAC's move feasibility)."""
-        probe = self.pos[:, None, :] + DIRECTIONS[None] * (MOVE_AMOUNT / 2)
-        return self._open(probe)
-
-    def _open(self, points: np.ndarray) -> np.ndarray:
-        x, y = points[..., 0], points[..., 1]
-        h, w = self.pathable.shape
-        inside = (x >= 0) & (y >= 0) & (x < self.spec.width) & (y < self.spec.height)
-        xi = np.clip(x.astype(int), 0, w - 1)
-        yi = np.clip(y.astype(int), 0, h - 1)
-        return inside & self.pathable[yi, xi]
+    def order(self, actions: np.ndarray) -> None:
+        """Every agent of every copy takes SMAC action ``actions[copy, agent]`` (0, the no-op, changes nothing)."""
+        nA = self.n_agents
+        self._stale[:] = True  # new commands (and whatever was written into the state since the last step)
+        issued = actions != 0
+        move, act = (actions >= 2) & (actions < 6), actions >= 6  # 1 (stop): IDLE without a target
+        healer = self.healer[:nA]
+        command = np.where(act, np.where(healer, HEAL, ATTACK), np.where(move, MOVE, IDLE))
+        target = np.where(act, actions - 6 + np.where(healer, 0, nA), -1)
+        np.copyto(self.command[:, :nA], command, where=issued)
+        np.copyto(self.target[:, :nA], target, where=issued)
+        if np.count_nonzero(move):
+            way = np.minimum(np.maximum(actions - 2, 0), 3)
+            np.copyto(self.point[:, 0, :nA], self.xy[:, 0, :nA] + self._move_x[way], where=move)
+            np.copyto(self.point[:, 1, :nA], self.xy[:, 1, :nA] + self._move_y[way], where=move)
 
     # ------------------------------------------------------------------ ticks
-    def run_step(self, rng: np.random.Generator) -> None:
-        """The ticks of one env step (fewer once a side has no units left); ``rng`` orders the volleys."""
-        for _ in range(TICKS_PER_STEP):
-            if not (self.alive[: self.n_agents].any() and self.alive[self.n_agents :].any()):
-                break
-            self._tick(rng)
+    def run_step(self, step_index: np.ndarray) -> None:
+        """The 8 ticks of one env step of every copy; ``step_index`` (each copy's steps so far) keys the volleys."""
+        for tick in range(TICKS_PER_STEP):
+            self._tick(step_index * TICKS_PER_STEP + tick)
 
-    def _measure(self) -> None:
-        """Pairwise offsets and centre distances of the current positions (reused until units move)."""
-        self.diff = self.pos[None, :, :] - self.pos[:, None, :]  # [i, j] = pos_j - pos_i
-        self.dist = np.sqrt(np.einsum("ijk,ijk->ij", self.diff, self.diff))
-        self.edge = self.dist - self.pair_radius
+    @property
+    def pos(self) -> np.ndarray:
+        """The positions as ``[copy, unit, (x, y)]`` (a view of :attr:`xy`)."""
+        return self.xy.transpose(0, 2, 1)
 
-    def _tick(self, rng: np.random.Generator) -> None:
-        alive = self.alive
-        dist, edge = self.dist, self.edge
-        self._choose_targets(dist, edge)
-        target = self.target
-        has_target = alive & (target >= 0)
-        t = np.where(has_target, target, 0)
-        edge_t = edge.take(self.flat_rows + t)
-        in_range = has_target & (edge_t <= self.weapon_range)
-        if self.any_healer:
-            medics = np.flatnonzero(in_range & self.healer)
-            if medics.size:
-                self._heal(medics)
-            shooters = np.flatnonzero(in_range & ~self.healer & (self.cooldown <= 0))
+    def measure(self, envs: Envs = ALL) -> None:
+        """Pairwise offsets ``diff`` ``[copy, axis, i, j]`` (from unit i to unit j) and centre distances ``dist``
+        of copies ``envs``' current positions, kept until units move (float32: the batch's largest arrays)."""
+        xy = self.xy[envs].astype(np.float32)
+        diff = xy[:, :, None, :] - xy[:, :, :, None]
+        diff[:, 0] += self._tie
+        dist = np.einsum("ekij,ekij->eij", diff, diff)
+        np.sqrt(dist, out=dist)
+        if envs is ALL:
+            self.diff, self.dist = diff, dist
         else:
-            shooters = np.flatnonzero(in_range & (self.cooldown <= 0))
-        if shooters.size:
-            self._fire(shooters, rng)
-            alive = self.alive
+            self.diff[envs], self.dist[envs] = diff, dist
 
-        # where each unit walks this tick: after its target, or to its point
-        command = self.command
-        chase = alive & has_target & ~in_range & (command != IDLE)
-        to_point = alive & ~has_target & ((command == MOVE) | (command == ATTACK_MOVE))
-        walking = (chase | to_point) & self.mobile
-        moved = bool(walking.any())
-        if moved:
-            goal = np.where(chase[:, None], self.pos[t], self.point)
-            self._walk(walking, goal, chase, edge_t)
-        self._separate(moved)
-
+    def _tick(self, counter: np.ndarray) -> None:
+        """One tick of every copy: targets, volleys and heals, steps, collisions, cooldowns and regeneration."""
+        target = self._choose_targets()
+        has = target >= 0
+        t = np.maximum(target, 0)
+        edge_t = self.dist.take(self.pair_base + t) - self.radius - self.radius[t]
+        in_range = (edge_t <= self.weapon_range) & has
+        ready = (self.cooldown <= 0) & in_range
+        if self.any_healer:
+            healing = in_range & self.healer
+            if np.count_nonzero(healing):
+                combat.heal(self, healing)
+            ready &= ~self.healer
+        if np.count_nonzero(ready):
+            combat.fire(self, ready, counter)
+        # where each unit walks this tick: after its target until in range, or to its point
+        command = self.command  # the fallen are DEAD now
+        chase = (has & _CHASES[command]) > in_range
+        walking = (chase | (_TO_POINT[command] > has)) & self.mobile
+        if np.count_nonzero(walking):
+            goal = np.where(chase[:, None], self.xy.take(self._planes + t[:, None]), self.point)
+            delta = goal - self.xy
+            length = np.hypot(delta[:, 0], delta[:, 1])
+            room = np.where(chase, edge_t - self.weapon_range + 1e-3, length)
+            stride = self.speed * DT
+            step = np.minimum(np.maximum(room, 0.0), stride) * walking
+            arrived = (length <= stride) & walking & (command == MOVE)
+            if np.count_nonzero(arrived):
+                command[arrived] = IDLE
+                self._stale |= np.logical_or.reduce(arrived, axis=1)
+            movement.move(self, movement.slide(self, delta * (step / np.maximum(length, 1e-9))[:, None], target))
+        elif np.count_nonzero(self.overlapping):
+            movement.move(self, None)
         np.maximum(self.cooldown - DT, 0.0, out=self.cooldown)
         if self.any_shield:
-            regen = (self.time - self.last_hit >= SHIELD_REGEN_DELAY) & alive
+            regen = (self.clock - self.last_hit >= SHIELD_REGEN_DELAY) & self.alive
             np.minimum(self.shield + SHIELD_REGEN_RATE * DT * regen, self.shield_max, out=self.shield)
         if self.any_healer:
-            np.minimum(
-                self.energy + MEDIVAC_ENERGY_REGEN * DT * (self.energy_max > 0), self.energy_max, out=self.energy
-            )
-        self.time += DT
+            np.minimum(self.energy + MEDIVAC_ENERGY_REGEN * DT, self.energy_max, out=self.energy)
+        self.clock += DT
 
-    def _choose_targets(self, dist: np.ndarray, edge: np.ndarray) -> None:
-        """Drop lapsed targets and pick new ones for idle and attack-moving units (and idle medivacs)."""
-        alive, command, target = self.alive, self.command, self.target
-        has = target >= 0
-        if has.any():
-            t = np.where(has, target, 0)
-            flat = self.flat_rows + t  # (unit, its target) in the flattened pair matrices
-            lapsed = ~alive[t]
-            lapsed |= (command == ATTACK_MOVE) & (dist.take(flat) > SIGHT_RANGE)
-            lapsed |= (command == IDLE) & (edge.take(flat) > self.weapon_range)  # idle units do not chase
-            if self.any_healer:
-                lapsed |= self.healer & (self.hp[t] >= self.hp_max[t])
-            lapsed &= has
-            if lapsed.any():
-                target[lapsed] = -1
-                command[lapsed & ((command == ATTACK) | (command == HEAL))] = IDLE
-        need = alive & (target < 0) & ((command == IDLE) | (command == ATTACK_MOVE))
-        if not need.any():
-            return
-        rows = np.flatnonzero(need)
-        # attack-move: the nearest opponent in sight; idle: the nearest one already within weapon range;
-        # medivacs: the nearest damaged biological ally within reach
-        seeking = (command[rows] == ATTACK_MOVE) & ~self.healer[rows]
-        reach = np.where(seeking[:, None], dist[rows] <= SIGHT_RANGE, edge[rows] <= self.weapon_range[rows, None])
-        candidates = self.opponent[rows]
-        if self.any_healer:
-            damaged = self.heal_pairs[rows] & (self.hp < self.hp_max)[None, :]
-            candidates = np.where(self.healer[rows, None], damaged, candidates)
-        d = np.where(candidates & reach & alive[None, :], dist[rows], np.inf)
-        target[rows] = np.where(d.min(axis=1) < np.inf, d.argmin(axis=1), -1)
+    def _choose_targets(self) -> np.ndarray:
+        """Keep the targets still in reach, drop the others, give idle and attack-moving units the nearest
+        opponent in reach (medivacs: the nearest damaged ally); returns :attr:`target`.
 
-    def _fire(self, shooters: np.ndarray, rng: np.random.Generator) -> None:
-        """The ready units in ``shooters`` fire at their targets, in an order drawn from ``rng``."""
-        for a in rng.permutation(shooters):
-            t = self.target[a]
-            if t < 0 or not (self.alive[a] and self.alive[t]):
-                continue  # killed earlier in this tick, or the target is already dead
-            if self.burst[a]:
-                d = np.sqrt(((self.pos - self.pos[a]) ** 2).sum(-1)) - self.radius
-                hit = np.flatnonzero(self.opponent[a] & self.alive & (d <= self.splash_radius[a]))
-                for j in hit:
-                    self._damage(a, j)
-                self.hp[a], self.alive[a] = 0.0, False
-                self._update_solid()
-                continue
-            self._damage(a, t)
-            if self.line_splash[a]:
-                axis = self.pos[t] - self.pos[a]
-                axis /= max(np.linalg.norm(axis), 1e-9)
-                rel = self.pos - self.pos[t]
-                along = rel @ axis
-                across = rel @ np.array([-axis[1], axis[0]])
-                near = (np.abs(across) <= self.splash_radius[a] + self.radius) & (np.abs(along) <= self.radius + 0.3)
-                for j in np.flatnonzero(near & self.opponent[a] & self.alive):
-                    if j != t:
-                        self._damage(a, j)
-            self.cooldown[a] = self.cooldown_max[a]
-
-    def _damage(self, attacker: int, unit: int) -> None:
-        per_hit = self.hit_damage[attacker, unit]
-        for _ in range(int(self.attacks[attacker])):
-            absorbed = min(self.shield[unit], per_hit)
-            self.shield[unit] -= absorbed
-            rest = per_hit - absorbed
-            if rest > 0:  # what the shields do not stop, armour reduces (a full hit by at least 0.5)
-                self.hp[unit] -= max(rest - self.armor[unit], 0.5 if absorbed == 0 else 0.0)
-        self.last_hit[unit] = self.time
-        if self.hp[unit] <= 0:
-            self.hp[unit], self.shield[unit], self.alive[unit] = 0.0, 0.0, False
-            self._update_solid()
-
-    def _heal(self, medics: np.ndarray) -> None:
-        for m in medics:
-            t = self.target[m]
-            amount = min(MEDIVAC_HEAL_RATE * DT, self.hp_max[t] - self.hp[t], self.energy[m] / MEDIVAC_HEAL_COST)
-            if amount > 0:
-                self.hp[t] += amount
-                self.energy[m] -= amount * MEDIVAC_HEAL_COST
-
-    def _walk(self, walking: np.ndarray, goal: np.ndarray, chase: np.ndarray, edge_to_target: np.ndarray) -> None:
-        """Step the ``walking`` units (a mask) towards their goals, sliding along the units they touch."""
-        delta = goal - self.pos
-        length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
-        room = np.where(chase, edge_to_target - self.weapon_range + 1e-3, length)
-        stride = self.speed * DT
-        step = np.minimum(stride, np.maximum(room, 0.0)) * walking
-        move = delta * (step / np.maximum(length, 1e-9))[:, None]
-        self.command[walking & (self.command == MOVE) & (length <= stride)] = IDLE
-        # slide along the units already touching, instead of pressing into them
-        touching = (self.edge < TOUCH) & self.solid_pairs
-        if touching.any():
-            towards = np.einsum("ij,ijk->ik", touching / np.maximum(self.dist, 1e-9), self.diff)
-            towards /= np.maximum(np.sqrt(np.einsum("ij,ij->i", towards, towards)), 1e-9)[:, None]
-            into = np.maximum(np.einsum("ij,ij->i", move, towards), 0.0)
-            move -= into[:, None] * towards
-        units = np.flatnonzero(walking)
-        self._place(units, self.pos[units] + move[units])
-
-    def _place(self, units: np.ndarray, new: np.ndarray) -> None:
-        """Move ``units`` to ``new``, sliding along walls and map edges instead of entering them."""
-        np.minimum(np.maximum(new, self.radius[units, None]), self.upper[units], out=new)
-        if self.walls:
-            old = self.pos[units]
-            ground = self.ground[units]
-            r = self.radius[units]
-            ok = self._disc_open(new, r) | ~ground
-            if not ok.all():
-                only_x = np.column_stack([new[:, 0], old[:, 1]])
-                only_y = np.column_stack([old[:, 0], new[:, 1]])
-                slide_x = self._disc_open(only_x, r)
-                new = np.where(ok[:, None], new, np.where(slide_x[:, None], only_x, only_y))
-                stuck = ~(self._disc_open(new, r) | ~ground)
-                new[stuck] = old[stuck]
-        self.pos[units] = new
-
-    def _disc_open(self, centres: np.ndarray, radius: np.ndarray) -> np.ndarray:
-        """Whether discs at ``centres`` stand clear of walls (a lookup in the clearance field)."""
-        x = np.minimum((centres[:, 0] * FIELD_RES).astype(int), self.clearance.shape[1] - 1)
-        y = np.minimum((centres[:, 1] * FIELD_RES).astype(int), self.clearance.shape[0] - 1)
-        return self.clearance[np.maximum(y, 0), np.maximum(x, 0)] >= radius
-
-    def _separate(self, moved: bool, passes: int = 1) -> None:
-        """Push overlapping ground units apart (static ones stay), after measuring the new distances.
-
-        One pass a tick; the distances kept for the next tick's targeting are those
-        measured before the push (off by the push, a small fraction of a unit).
+        An attacking (healing) unit whose target died (is healed) goes idle and looks for one the next tick.
         """
-        if not moved and not self._overlapping:
-            return
-        self._measure()
-        overlap = -self.edge * self.solid_pairs
-        self._overlapping = bool(overlap.max() > 1e-9)
-        if not self._overlapping:
-            return
-        np.maximum(overlap, 0.0, out=overlap)
-        dist = self.dist
-        unit = self.diff / np.maximum(dist, 1e-9)[..., None]  # from i towards j
-        same = dist < 1e-9
-        np.fill_diagonal(same, False)
-        if same.any():  # units on one spot separate along x, the later one to the right
-            order = np.sign(self.rows[None, :] - self.rows[:, None]).astype(float)
-            unit[same] = np.stack([order[same], np.zeros(same.sum())], -1)
-        push = -np.einsum("ij,ijk->ik", overlap * self.give_way, unit)
-        pushed = np.flatnonzero(push.any(axis=1))
-        self._place(pushed, self.pos[pushed] + push[pushed])
-        if overlap.max() > CROWDED and passes < MAX_PASSES:  # a dense crowd: another pass
-            self._separate(True, passes + 1)
-
-    # ------------------------------------------------------------ outcomes
-    def team_alive(self, team: int) -> int:
-        return int(self.alive[self.team == team].sum())
+        command, target = self.command, self.target
+        if np.count_nonzero(self._stale):  # commands or lives changed: those copies' reach of each pair
+            if self._stale.all():
+                takeable = self.seeks & self.alive[:, None, :]
+                self._reach_now = np.where(takeable, self._reach[command, self._unit_rows], -np.inf)
+            else:
+                envs = np.flatnonzero(self._stale)
+                takeable = self.seeks & self.alive[envs, None, :]
+                self._reach_now[envs] = np.where(takeable, self._reach[command[envs], self._unit_rows], -np.inf)
+            self._stale[:] = False
+        valid = self.dist <= self._reach_now
+        if self.any_healer:  # medivacs look for and keep damaged allies only
+            valid &= ~self.healer[:, None] | (self.hp < self.hp_max)[:, None, :]
+        has = target >= 0
+        keep = valid.take(self.pair_base + np.maximum(target, 0)) & has
+        nearest = np.where(valid, self.dist, np.inf).argmin(axis=2)
+        seek = np.logical_or.reduce(valid, axis=2) & _SEEKS[command]
+        dropped = has > keep
+        if np.count_nonzero(dropped):
+            idle = dropped & _ORDERED[command]
+            command[idle] = IDLE
+            self._stale |= np.logical_or.reduce(idle, axis=1)
+        np.copyto(target, np.where(seek, nearest, -1), where=~keep)
+        return target

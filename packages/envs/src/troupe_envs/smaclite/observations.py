@@ -1,4 +1,4 @@
-"""SMAC's action masks, per-agent observations and global state, with SMAC's feature order and scaling.
+"""SMAC's action masks, per-agent observations and global state over a batch, with SMAC's feature order and scaling.
 
 Observation of agent ``i`` (zeros once it is dead), SMAC's defaults:
 
@@ -20,128 +20,158 @@ from __future__ import annotations
 
 import numpy as np
 
-from troupe_envs.smaclite.battle import SHOOT_RANGE, SIGHT_RANGE, Battle
+from troupe_envs._utils.batched import ALL, Envs
+from troupe_envs.smaclite.battle import DIRECTIONS, MOVE_AMOUNT, SHOOT_RANGE, SIGHT_RANGE, Battle
 
 
-class ObservationBuilder:
+class Observer:
+    """What the agents of each copy see: :meth:`look` after the units moved, then masks, observations, state."""
+
     def __init__(self, battle: Battle, state_last_action: bool = True) -> None:
         self.battle = b = battle
         spec = b.spec
         nA, nE = b.n_agents, b.n_enemies
         self.n_actions = 6 + nE
-        self.bits = len(spec.unit_types)
-        units = (*spec.allies, *spec.enemies)
-        self.type_onehot = np.zeros((b.n_units, self.bits), np.float32)
-        for u, name in enumerate(units):
-            if self.bits:
-                self.type_onehot[u, spec.unit_types.index(name)] = 1.0
+        bits = len(spec.unit_types)
+        self.type_onehot = np.zeros((b.n_units, bits), np.float32)
+        if bits:
+            kinds = [spec.unit_types.index(u) for u in (*spec.allies, *spec.enemies)]
+            self.type_onehot[np.arange(b.n_units), kinds] = 1
         self.ally_shield = int((b.shield_max[:nA] > 0).any())
         self.enemy_shield = int((b.shield_max[nA:] > 0).any())
-        self.nf_enemy = 5 + self.enemy_shield + self.bits
-        self.nf_ally = 5 + self.ally_shield + self.bits
-        self.nf_own = 1 + self.ally_shield + self.bits
+        self.nf_enemy = 5 + self.enemy_shield + bits
+        self.nf_ally = 5 + self.ally_shield + bits
+        self.nf_own = 1 + self.ally_shield + bits
         self.obs_dim = 4 + nE * self.nf_enemy + (nA - 1) * self.nf_ally + self.nf_own
-        self.nf_ally_state = 4 + self.ally_shield + self.bits
-        self.nf_enemy_state = 3 + self.enemy_shield + self.bits
+        self.nf_ally_state = 4 + self.ally_shield + bits
+        self.nf_enemy_state = 3 + self.enemy_shield + bits
         self.state_last_action = state_last_action
         self.state_dim = nA * self.nf_ally_state + nE * self.nf_enemy_state + (nA * self.n_actions) * state_last_action
         self.others = np.array([[j for j in range(nA) if j != i] for i in range(nA)], int).reshape(nA, nA - 1)
-        # the heal targets of a medivac are the allies that are not medivacs
+        self._rows = np.arange(nA)[:, None]
+        # a medivac's action 6 + j heals ally j, when j is no medivac
         self.healable = np.array([not t.healer for t in b.types[:nA]])
-        self.any_healer = bool(b.healer[:nA].any())
+        self.medics = np.flatnonzero(b.healer[:nA])
+        self.heal_width = min(nA, nE)
+        self.shield_scale = np.where(b.shield_max > 0, b.shield_max, 1.0)
+        self.cooldown_scale = np.where(b.healer, np.maximum(b.energy_max, 1e-9), b.cooldown_max)
         self.size = np.array([spec.width, spec.height])
+        self._probe_x, self._probe_y = DIRECTIONS[:, 0] * (MOVE_AMOUNT / 2), DIRECTIONS[:, 1] * (MOVE_AMOUNT / 2)
+        E = b.num_envs
+        self.diff = np.zeros((E, 2, nA, b.n_units))  # from each agent to each unit (x, then y), as last looked
+        self.dist = np.zeros((E, nA, b.n_units))
+        self.masks = np.zeros((E, nA, self.n_actions), np.int8)
 
-    def _health(self, units: slice) -> np.ndarray:
-        b = self.battle
-        cols = [b.hp[units] / b.hp_max[units]]
-        if (b.shield_max[units] > 0).any():
-            cols.append(
-                np.divide(
-                    b.shield[units],
-                    b.shield_max[units],
-                    out=np.zeros_like(b.shield[units]),
-                    where=b.shield_max[units] > 0,
-                )
-            )
-        return np.column_stack(cols)
-
-    def action_masks(self) -> np.ndarray:
-        b = self.battle
-        nA, nE = b.n_agents, b.n_enemies
-        live = b.alive[:nA]
-        masks = np.zeros((nA, self.n_actions), np.int8)
-        diff = b.pos[None, :, :] - b.pos[:nA, None, :]
-        dist = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))  # [agent, unit]
-        masks[:, 0] = ~live
-        masks[:, 1] = live
-        masks[:, 2:6] = b.can_move_all()[:nA] & live[:, None]
-        masks[:, 6:] = live[:, None] & b.alive[None, nA:] & (dist[:, nA:] <= SHOOT_RANGE)
-        if self.any_healer:
-            width = min(nA, nE)
-            heal = live[:, None] & (b.alive[:nA] & self.healable)[None, :] & (dist[:, :nA] <= SHOOT_RANGE)
-            medics = b.healer[:nA]
-            masks[medics, 6:] = 0
-            masks[medics, 6 : 6 + width] = heal[medics, :width]
-        return masks
-
-    def observe(self, masks: np.ndarray) -> np.ndarray:
-        b = self.battle
-        nA, nE = b.n_agents, b.n_enemies
-        obs = np.zeros((nA, self.obs_dim), np.float32)
-        diff = b.pos[None, :, :] - b.pos[:nA, None, :]  # [agent, unit, 2]
-        dist = np.sqrt((diff**2).sum(-1))
-        health = self._health(slice(None, None))  # [unit, 1 or 2]
-        al_health = health[:, : 1 + self.ally_shield]
-        en_health = health[:, : 1 + self.enemy_shield]
-        live = b.alive[:nA]
-        # enemies
-        seen = live[:, None] & b.alive[None, nA:] & (dist[:, nA:] < SIGHT_RANGE)
-        e = np.zeros((nA, nE, self.nf_enemy), np.float32)
-        e[..., 0] = masks[:, 6 : 6 + nE]
-        e[..., 1] = dist[:, nA:] / SIGHT_RANGE
-        e[..., 2:4] = diff[:, nA:] / SIGHT_RANGE
-        e[..., 4 : 5 + self.enemy_shield] = en_health[nA:][None]
-        e[..., 5 + self.enemy_shield :] = self.type_onehot[nA:][None]
-        e *= seen[..., None]
-        # other allies
-        o = self.others
-        rows = np.arange(nA)[:, None]
-        d_al = dist[rows, o]
-        visible = live[:, None] & b.alive[o] & (d_al < SIGHT_RANGE)
-        a = np.zeros((nA, nA - 1, self.nf_ally), np.float32)
-        a[..., 0] = 1.0
-        a[..., 1] = d_al / SIGHT_RANGE
-        a[..., 2:4] = diff[rows, o] / SIGHT_RANGE
-        a[..., 4 : 5 + self.ally_shield] = al_health[o]
-        a[..., 5 + self.ally_shield :] = self.type_onehot[o]
-        a *= visible[..., None]
-        own = np.column_stack([al_health[:nA], self.type_onehot[:nA]])
-        obs[:, :4] = masks[:, 2:6]
-        k = 4 + nE * self.nf_enemy
-        obs[:, 4:k] = e.reshape(nA, -1)
-        obs[:, k : k + (nA - 1) * self.nf_ally] = a.reshape(nA, -1)
-        obs[:, k + (nA - 1) * self.nf_ally :] = own
-        obs[~live] = 0.0
-        return obs
-
-    def state(self, last_actions: np.ndarray) -> np.ndarray:
+    def look(self, envs: Envs = ALL) -> None:
+        """Measure what copies ``envs``' agents see now and update their action masks."""
         b = self.battle
         nA = b.n_agents
-        health = self._health(slice(None, None))
-        rel = (b.pos - self.size / 2) / self.size
-        cool = np.where(b.healer, b.energy / np.maximum(b.energy_max, 1e-9), b.cooldown / b.cooldown_max)
-        allies = np.column_stack(
-            [health[:nA, :1], cool[:nA], rel[:nA], health[:nA, 1 : 1 + self.ally_shield], self.type_onehot[:nA]]
-        )
-        enemies = np.column_stack(
-            [health[nA:, :1], rel[nA:], health[nA:, 1 : 1 + self.enemy_shield], self.type_onehot[nA:]]
-        )
-        allies *= b.alive[:nA, None]
-        enemies *= b.alive[nA:, None]
-        parts = [allies.ravel(), enemies.ravel()]
+        xy = b.xy[envs]
+        diff = xy[:, :, None, :] - xy[:, :, :nA, None]  # [copy, axis, agent, unit]
+        dist = np.hypot(diff[:, 0], diff[:, 1])
+        alive = b.alive[envs]
+        live = alive[:, :nA]
+        masks = np.zeros((len(xy), nA, self.n_actions), np.int8)
+        masks[..., 0] = ~live
+        masks[..., 1] = live
+        masks[..., 2:6] = self.can_move(xy[:, 0, :nA], xy[:, 1, :nA]) & live[..., None]
+        masks[..., 6:] = live[..., None] & alive[:, None, nA:] & (dist[:, :, nA:] <= SHOOT_RANGE)
+        if self.medics.size:
+            heal = live[..., None] & (alive[:, :nA] & self.healable)[:, None, :] & (dist[:, :, :nA] <= SHOOT_RANGE)
+            masks[:, self.medics, 6:] = 0
+            masks[:, self.medics, 6 : 6 + self.heal_width] = heal[:, self.medics, : self.heal_width]
+        if envs is ALL:
+            self.diff, self.dist, self.masks = diff, dist, masks
+        else:
+            self.diff[envs], self.dist[envs], self.masks[envs] = diff, dist, masks
+
+    def can_move(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Whether the point half a move away from ``x``, ``y`` is open ground: ``[..., direction]`` (SMAC's move
+        feasibility)."""
+        b = self.battle
+        x, y = x[..., None] + self._probe_x, y[..., None] + self._probe_y
+        h, w = b.pathable.shape
+        inside = (x >= 0) & (y >= 0) & (x < self.size[0]) & (y < self.size[1])
+        col = np.minimum(np.maximum(x.astype(np.int64), 0), w - 1)
+        row = np.minimum(np.maximum(y.astype(np.int64), 0), h - 1)
+        return inside & b.pathable[row, col]
+
+    def _health(self, envs: Envs) -> tuple[np.ndarray, np.ndarray]:
+        b = self.battle
+        return b.hp[envs] / b.hp_max, b.shield[envs] / self.shield_scale
+
+    def observe(self, envs: Envs = ALL) -> np.ndarray:
+        """``[copies, agents, obs_dim]`` float32, from the last :meth:`look`."""
+        b = self.battle
+        nA, nE = b.n_agents, b.n_enemies
+        diff, dist, masks = self.diff[envs], self.dist[envs], self.masks[envs]
+        alive = b.alive[envs]
+        live = alive[:, :nA]
+        hp, shield = self._health(envs)
+        n = len(alive)
+        obs = np.zeros((n, nA, self.obs_dim), np.float32)
+        seen = live[..., None] & alive[:, None, :] & (dist < SIGHT_RANGE)
+        # enemies
+        k = 4 + nE * self.nf_enemy
+        enemy = obs[..., 4:k].reshape(n, nA, nE, self.nf_enemy)
+        enemy[..., 0] = masks[..., 6 : 6 + nE]
+        enemy[..., 1] = dist[:, :, nA:] / SIGHT_RANGE
+        enemy[..., 2:4] = diff[:, :, :, nA:].transpose(0, 2, 3, 1) / SIGHT_RANGE
+        enemy[..., 4] = hp[:, None, nA:]
+        if self.enemy_shield:
+            enemy[..., 5] = shield[:, None, nA:]
+        enemy[..., 5 + self.enemy_shield :] = self.type_onehot[nA:]
+        enemy *= seen[:, :, nA:, None]
+        # the other allies
+        o, rows = self.others, self._rows
+        ally = obs[..., k : k + (nA - 1) * self.nf_ally].reshape(n, nA, nA - 1, self.nf_ally)
+        ally[..., 0] = 1.0
+        ally[..., 1] = dist[:, rows, o] / SIGHT_RANGE
+        ally[..., 2:4] = diff[:, :, rows, o].transpose(0, 2, 3, 1) / SIGHT_RANGE
+        ally[..., 4] = hp[:, o]
+        if self.ally_shield:
+            ally[..., 5] = shield[:, o]
+        ally[..., 5 + self.ally_shield :] = self.type_onehot[o]
+        ally *= seen[:, rows, o][..., None]
+        # itself
+        own = obs[..., self.obs_dim - self.nf_own :]
+        own[..., 0] = hp[:, :nA]
+        if self.ally_shield:
+            own[..., 1] = shield[:, :nA]
+        own[..., 1 + self.ally_shield :] = self.type_onehot[:nA]
+        obs[..., :4] = masks[..., 2:6]
+        obs *= live[..., None]
+        return obs
+
+    def state(self, last_actions: np.ndarray, envs: Envs = ALL) -> np.ndarray:
+        """``[copies, state_dim]`` float32; ``last_actions`` ``[copies, agents]`` (-1: none yet)."""
+        b = self.battle
+        nA, nE = b.n_agents, b.n_enemies
+        alive = b.alive[envs]
+        n = len(alive)
+        hp, shield = self._health(envs)
+        rel = (b.pos[envs] - self.size / 2) / self.size  # [copy, unit, 2]
+        state = np.zeros((n, self.state_dim), np.float32)
+        split = nA * self.nf_ally_state
+        allies = state[:, :split].reshape(n, nA, self.nf_ally_state)
+        allies[..., 0] = hp[:, :nA]
+        cool = np.where(b.healer, b.energy[envs], b.cooldown[envs]) / self.cooldown_scale
+        allies[..., 1] = cool[:, :nA]
+        allies[..., 2:4] = rel[:, :nA]
+        if self.ally_shield:
+            allies[..., 4] = shield[:, :nA]
+        allies[..., 4 + self.ally_shield :] = self.type_onehot[:nA]
+        allies *= alive[:, :nA, None]
+        end = split + nE * self.nf_enemy_state
+        enemies = state[:, split:end].reshape(n, nE, self.nf_enemy_state)
+        enemies[..., 0] = hp[:, nA:]
+        enemies[..., 1:3] = rel[:, nA:]
+        if self.enemy_shield:
+            enemies[..., 3] = shield[:, nA:]
+        enemies[..., 3 + self.enemy_shield :] = self.type_onehot[nA:]
+        enemies *= alive[:, nA:, None]
         if self.state_last_action:
-            onehot = np.zeros((nA, self.n_actions))
-            onehot[np.arange(nA), last_actions] = 1.0
-            onehot[last_actions < 0] = 0.0
-            parts.append(onehot.ravel())
-        return np.concatenate(parts).astype(np.float32)
+            onehot = state[:, end:].reshape(n, nA, self.n_actions)
+            copies, agents = np.nonzero(last_actions >= 0)
+            onehot[copies, agents, last_actions[copies, agents]] = 1.0
+        return state

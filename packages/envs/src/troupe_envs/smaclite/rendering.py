@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from troupe_envs._utils.raster import draw_text, fill_circle, fill_rect
-from troupe_envs.smaclite.battle import Battle
+from troupe_envs.smaclite.game import BattleCopy
 
 SCALE = 16  # pixels per map unit
 GROUND = (236, 232, 220)
@@ -17,8 +17,8 @@ SHIELD = (114, 159, 207)
 BAR_BACK = (60, 60, 60)
 
 
-def render_rgb(battle: Battle) -> np.ndarray:
-    """The map as an ``(height*16, width*16, 3)`` uint8 frame, north up."""
+def render_rgb(battle: BattleCopy) -> np.ndarray:
+    """One copy's map as an ``(height*16, width*16, 3)`` uint8 frame, north up."""
     spec = battle.spec
     h, w = int(np.ceil(spec.height)) * SCALE, int(np.ceil(spec.width)) * SCALE
     img = np.empty((h, w, 3), np.uint8)

@@ -1,4 +1,4 @@
-"""SMAC's team reward and the end of a battle: what one env step of orders earns, and who won.
+"""SMAC's team reward and the end of a battle: what one env step earns in each copy, and who won.
 
 The reward is SMAC's (``StarCraft2Env.reward_battle``): the damage dealt to
 the enemies' hit points and shields, ``reward_death_value`` per enemy killed
@@ -12,26 +12,14 @@ a side of medivacs only has lost.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
-
 import numpy as np
 
 from troupe_envs.smaclite.battle import Battle
 from troupe_envs.smaclite.config import SMACliteConfig
 
 
-@dataclass(frozen=True)
-class Outcome:
-    """What one env step did: the team reward, whether the allies won, whether the battle is over."""
-
-    reward: float
-    won: bool
-    over: bool
-
-
 class TeamReward:
-    """Plays a battle step by step and scores each step by SMAC's rules (the config's reward parameters)."""
+    """Scores a step of every copy by SMAC's rules (the config's reward parameters)."""
 
     def __init__(self, battle: Battle, config: SMACliteConfig) -> None:
         self.battle = battle
@@ -43,34 +31,29 @@ class TeamReward:
             + config.reward_win
             + float((battle.hp_max[enemies] + battle.shield_max[enemies]).sum())
         )
+        self.fighters = ~battle.healer[: battle.n_agents]
 
-    def play(self, orders: Sequence[int], rng: np.random.Generator) -> Outcome:
-        """Give agent ``i`` the SMAC action ``orders[i]`` (already checked), run the step's ticks and score them."""
+    def __call__(self, health_before: np.ndarray, alive_before: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The team reward of each copy's step, whether the allies won it, whether its battle is over (``[copies]``)
+        given every unit's hit points plus shields and whether it lived before the step."""
         b, c = self.battle, self.config
         nA = b.n_agents
-        before_hp = b.hp + b.shield
-        before_alive = b.alive.copy()
-        for i, action in enumerate(orders):
-            b.order(i, action)
-        b.run_step(rng)
-
-        lost = before_hp - (b.hp + b.shield)
-        killed = before_alive & ~b.alive
-        delta_enemy = lost[nA:].sum() + c.reward_death_value * killed[nA:].sum()
-        allies_left, enemies_left = b.team_alive(0), b.team_alive(1)
-        only_medivacs = allies_left > 0 and bool(b.healer[:nA][b.alive[:nA]].all())
-        won = enemies_left == 0 and allies_left > 0
-        lost_battle = (allies_left == 0 or only_medivacs) and enemies_left > 0
-        over = won or lost_battle or (allies_left == 0 and enemies_left == 0)
+        alive = b.alive
+        lost = health_before - (b.hp + b.shield)
+        killed = alive_before & ~alive
+        delta_enemy = lost[:, nA:].sum(axis=1) + c.reward_death_value * killed[:, nA:].sum(axis=1)
+        allies_left = alive[:, :nA].sum(axis=1)
+        enemies_left = alive[:, nA:].sum(axis=1)
+        no_fighters = ~(alive[:, :nA] & self.fighters).any(axis=1)  # none left, or medivacs only
+        won = (enemies_left == 0) & (allies_left > 0)
+        defeated = no_fighters & (enemies_left > 0)
+        over = won | defeated | (allies_left == 0)
         if c.reward_only_positive:
-            reward = abs(delta_enemy)
+            reward = np.abs(delta_enemy)
         else:
-            delta_ally = lost[:nA].sum() + c.reward_death_value * killed[:nA].sum()
-            reward = delta_enemy - c.reward_negative_scale * delta_ally
-        if won:
-            reward += c.reward_win
-        elif lost_battle and not c.reward_only_positive:
-            reward += c.reward_defeat
+            delta_ally = lost[:, :nA].sum(axis=1) + c.reward_death_value * killed[:, :nA].sum(axis=1)
+            reward = delta_enemy - c.reward_negative_scale * delta_ally + c.reward_defeat * defeated
+        reward = reward + c.reward_win * won
         if c.reward_scale:
             reward = reward / (self.max_reward / c.reward_scale_rate)
-        return Outcome(float(reward), bool(won), bool(over))
+        return reward, won, over

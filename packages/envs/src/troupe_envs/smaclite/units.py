@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+TICKS_PER_SECOND = 16  # the game's clock (SMAClite's; StarCraft's "faster" speed has 22.4)
 SHIELD_REGEN_RATE = 2.0  # shield points per second ...
 SHIELD_REGEN_DELAY = 10.0  # ... after this many seconds without taking damage
 MEDIVAC_HEAL_RATE = 12.6  # hit points per second

@@ -8,7 +8,7 @@ Apache-2.0, see ``NOTICE-EPYMARL``), or ``troupe``, our own MADDPG actors
 (``tools/train_mpe_opponents.py``).  Each file holds the layers ``w0, b0, w1,
 b1, ...`` of a ReLU MLP from the agent's own observation to action logits in
 our action order, and ``info`` (JSON: where it comes from, how it was made).
-Nothing is pickled.
+Nothing is pickled.  The actors run in float32, as they were trained.
 """
 
 from __future__ import annotations
@@ -45,24 +45,59 @@ class PretrainedPolicy:
             )
         with np.load(path, allow_pickle=False) as data:
             n = sum(1 for k in data.files if k.startswith("w"))
-            self.layers = [(data[f"w{i}"].astype(np.float64), data[f"b{i}"].astype(np.float64)) for i in range(n)]
+            self.layers = [(data[f"w{i}"].astype(np.float32), data[f"b{i}"].astype(np.float32)) for i in range(n)]
             self.info: dict[str, Any] = json.loads(str(data["info"]))
         self.path = path
         self.obs_dim = self.layers[0][0].shape[1]
         self.n_actions = self.layers[-1][0].shape[0]
 
     def logits(self, observation: np.ndarray) -> np.ndarray:
-        x = np.asarray(observation, dtype=np.float64).reshape(-1)
-        if x.size != self.obs_dim:
-            raise ValueError(f"{self.path.name} takes observations of {self.obs_dim} values, got {x.size}")
-        for i, (w, b) in enumerate(self.layers):
-            x = w @ x + b
-            if i < len(self.layers) - 1:
-                x = np.maximum(x, 0.0)
+        """The action logits of one observation."""
+        return self._forward(self._row(observation))[0]
+
+    def _row(self, observation: np.ndarray) -> np.ndarray:
+        """One observation as a row ``[1, obs_dim]`` (``ValueError`` for another size)."""
+        x = np.asarray(observation, dtype=np.float32).reshape(1, -1)
+        if x.shape[1] != self.obs_dim:
+            raise ValueError(f"{self.path.name} takes observations of {self.obs_dim} values, got {x.shape[1]}")
         return x
 
+    def _forward(self, x: np.ndarray) -> np.ndarray:
+        """The logits of observations ``[k, obs_dim]``."""
+        x = np.ascontiguousarray(x, dtype=np.float32)
+        last = len(self.layers) - 1
+        for i, (w, b) in enumerate(self.layers):
+            x = x @ w.T
+            x += b
+            if i < last:
+                np.maximum(x, 0.0, out=x)
+        return x
+
+    def batch(self, observations: np.ndarray) -> np.ndarray:
+        """The greedy actions of observations ``[k, obs_dim]``, int64 ``[k]``, each the one ``policy(row)`` picks.
+
+        A matrix product over many rows rounds in other last bits than one
+        over a single row (BLAS picks its kernels by shape); a row whose two
+        best logits lie within 1e-3 of each other, where that could matter,
+        is therefore computed again on its own.
+        """
+        x = np.asarray(observations, dtype=np.float32)
+        if x.ndim != 2 or x.shape[1] != self.obs_dim:
+            raise ValueError(f"{self.path.name} takes observations [k, {self.obs_dim}], got shape {x.shape}")
+        logits = self._forward(x)
+        actions = logits.argmax(axis=1)
+        if len(x) > 1:
+            rows = np.arange(len(x))
+            best = logits[rows, actions]
+            logits[rows, actions] = -np.inf
+            close = best - logits.max(axis=1) <= 1e-3 * (1.0 + np.abs(best))
+            for k in np.flatnonzero(close).tolist():
+                actions[k] = self._forward(x[k : k + 1])[0].argmax()
+        return actions
+
     def __call__(self, observation: np.ndarray) -> int:
-        return int(np.argmax(self.logits(observation)))
+        """The greedy action (the first of equal logits)."""
+        return int(self.batch(self._row(observation))[0])
 
     def one_hot(self, observation: np.ndarray) -> np.ndarray:
         """The greedy action as a continuous MPE action (one-hot over no-op, left, right, down, up)."""
@@ -70,9 +105,33 @@ class PretrainedPolicy:
         out[self(observation)] = 1.0
         return out
 
+    @property
+    def continuous(self) -> OneHotPolicy:
+        """This policy acting in continuous-action envs: its greedy action as a one-hot vector."""
+        return OneHotPolicy(self)
+
     def __repr__(self) -> str:
         sizes = [self.obs_dim] + [w.shape[0] for w, _ in self.layers]
         return f"PretrainedPolicy({self.info.get('agent')!r} of {self.info.get('task')!r}, layers {sizes})"
+
+
+class OneHotPolicy:
+    """A :class:`PretrainedPolicy` in continuous-action envs: ``fn(observation)`` and ``fn.batch(observations)``
+    give its greedy action as a one-hot float32 vector (the original's continuous input for that move)."""
+
+    def __init__(self, policy: PretrainedPolicy) -> None:
+        self.policy = policy
+        self._eye = np.eye(policy.n_actions, dtype=np.float32)
+
+    def __call__(self, observation: np.ndarray) -> np.ndarray:
+        return self.policy.one_hot(observation)
+
+    def batch(self, observations: np.ndarray) -> np.ndarray:
+        """One-hot greedy actions ``[k, n_actions]`` of observations ``[k, obs_dim]``."""
+        return self._eye[self.policy.batch(observations)]
+
+    def __repr__(self) -> str:
+        return f"OneHotPolicy({self.policy!r})"
 
 
 def load(scenario: str, opponent: str = "paper") -> PretrainedPolicy:

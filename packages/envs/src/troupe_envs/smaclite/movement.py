@@ -1,0 +1,181 @@
+"""Where units may stand and how they move over a batch of copies: walls, map edges, collisions.
+
+A unit's centre stays inside the map, and a ground unit's disc clear of walls:
+on a map whose open ground (the part the units start on) is a rectangle that
+is a box per unit; otherwise a look-up in a clearance field (the distance
+from each point to the nearest wall), a unit that would enter a wall sliding
+along it on one axis.  Medivacs fly over walls.  A walking unit slides along
+the ground units it would run into instead of pressing into them; after the steps,
+every pair of ground units that overlaps is pushed apart (by half the overlap
+each, all of it for a unit against a spine crawler), with extra passes in the
+copies where a dense crowd remains.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections import deque
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from troupe_envs._utils.batched import ALL, Envs
+from troupe_envs.smaclite.maps import MapSpec
+
+if TYPE_CHECKING:
+    from troupe_envs.smaclite.battle import Battle
+
+OVERLAP = 1e-6  # discs closer than this overlap (the pairwise distances are float32s)
+CROWDED = 0.1  # an overlap this deep gets another separation pass in the same tick ...
+MAX_PASSES = 3  # ... up to this many
+_NONE = np.zeros(0, np.int64)
+FIELD_RES = 4  # clearance samples per map unit
+
+
+def clearance_field(pathable: np.ndarray) -> np.ndarray:
+    """Distance from each sample point (``1/FIELD_RES`` apart) to the nearest wall cell (0 inside walls)."""
+    h, w = pathable.shape
+    ys, xs = np.nonzero(~pathable)
+    py = (np.arange(h * FIELD_RES) + 0.5) / FIELD_RES
+    px = (np.arange(w * FIELD_RES) + 0.5) / FIELD_RES
+    field = np.full((len(py), len(px)), np.inf)
+    for start in range(0, len(ys), 256):  # nearest point of each wall square, in chunks
+        cy, cx = ys[start : start + 256], xs[start : start + 256]
+        dy = np.maximum(np.maximum(cy[:, None] - py[None, :], py[None, :] - (cy[:, None] + 1)), 0.0)
+        dx = np.maximum(np.maximum(cx[:, None] - px[None, :], px[None, :] - (cx[:, None] + 1)), 0.0)
+        d = np.sqrt(dy[:, :, None] ** 2 + dx[:, None, :] ** 2).min(axis=0)
+        np.minimum(field, d, out=field)
+    return field
+
+
+@functools.lru_cache(maxsize=32)
+def _cached_clearance(pathable: bytes, shape: tuple[int, int]) -> np.ndarray:
+    field = clearance_field(np.frombuffer(pathable, bool).reshape(shape))
+    field.setflags(write=False)
+    return field
+
+
+def open_box(pathable: np.ndarray, starts: np.ndarray) -> tuple[float, float, float, float] | None:
+    """``(x0, y0, x1, y1)`` when the open cells reachable from ``starts`` form that rectangle, else None."""
+    h, w = pathable.shape
+    seen = np.zeros_like(pathable)
+    todo = deque({(int(y), int(x)) for x, y in starts})
+    for y, x in todo:
+        seen[y, x] = True
+    while todo:
+        y, x = todo.popleft()
+        for ny, nx in ((y + 1, x), (y - 1, x), (y, x + 1), (y, x - 1)):
+            if 0 <= ny < h and 0 <= nx < w and pathable[ny, nx] and not seen[ny, nx]:
+                seen[ny, nx] = True
+                todo.append((ny, nx))
+    ys, xs = np.nonzero(seen)
+    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
+    return (float(x0), float(y0), float(x1), float(y1)) if seen[y0:y1, x0:x1].all() else None
+
+
+class Terrain:
+    """Where each unit of a map may stand: ``lower``/``upper`` bounds of its centre, and walls where needed."""
+
+    def __init__(self, spec: MapSpec, radius: np.ndarray, flying: np.ndarray) -> None:
+        n = len(radius)
+        lower, upper = np.zeros((2, n)), np.tile([[spec.width], [spec.height]], (1, n))
+        starts = np.concatenate([spec.ally_pos, spec.enemy_pos])[~flying]
+        box = None if spec.pathable.all() else open_box(spec.pathable, starts)
+        if box is not None:  # walls only at the sides of the open rectangle: keep the ground units inside it
+            lower[:, ~flying], upper[:, ~flying] = np.array(box[:2])[:, None], np.array(box[2:])[:, None]
+        #: whether ground units need the clearance field (walls inside the open ground)
+        self.walls = box is None and not spec.pathable.all()
+        self.lower, self.upper = lower + radius, upper - radius
+        self.radius, self.flying = radius, flying
+        self.clearance = _cached_clearance(spec.pathable.tobytes(), spec.pathable.shape) if self.walls else None
+
+    def place(self, old: np.ndarray, new: np.ndarray) -> np.ndarray:
+        """``new`` positions (``[copies, 2, units]``, changed in place) kept on the ground, sliding along walls."""
+        np.minimum(np.maximum(new, self.lower, out=new), self.upper, out=new)
+        if not self.walls:
+            return new
+        ok = self._clear(new[:, 0], new[:, 1])
+        if ok.all():
+            return new
+        # a blocked unit keeps the axis that is clear (x first), or stays
+        x_ok = self._clear(new[:, 0], old[:, 1])
+        y_ok = self._clear(old[:, 0], new[:, 1]) & ~x_ok
+        new[:, 1] = np.where(ok | y_ok, new[:, 1], old[:, 1])
+        new[:, 0] = np.where(ok | x_ok, new[:, 0], old[:, 0])
+        return new
+
+    def _clear(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Whether discs centred at ``x``, ``y`` (``[copies, units]``) stand clear of walls (flying units always do)."""
+        field = self.clearance
+        col = np.minimum((x * FIELD_RES).astype(np.int64), field.shape[1] - 1)
+        row = np.minimum((y * FIELD_RES).astype(np.int64), field.shape[0] - 1)
+        return (field[row, col] >= self.radius) | self.flying
+
+
+def slide(b: Battle, step: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """``step`` (``[copies, 2, units]``) without its part towards the ground units it would run into.
+
+    A pair would collide when the two close in on each other (along the line
+    between them) by more than their gap in this step; each unit of such a pair
+    drops the part of its step towards the other (its target aside: chasers stop
+    at weapon range by themselves), and so walks around instead of pushing.
+    """
+    dist = b.dist
+    ahead = np.einsum("eki,ekij->eij", step.astype(np.float32), b.diff)  # how far i walks to j, times the distance
+    closing = ahead + ahead.transpose(0, 2, 1)  # diff is antisymmetric: minus how far j walks towards i
+    gap = dist - b.pair_radius32
+    np.maximum(gap, 0.0, out=gap)
+    gap *= dist
+    blocking = closing > gap
+    blocking &= b.solid_pairs
+    if not np.count_nonzero(blocking):
+        return step
+    blocking.reshape(-1)[b.pair_base + np.maximum(target, 0)] &= target < 0
+    towards = np.einsum("eij,ekij->eki", blocking / dist, b.diff).astype(np.float64)
+    towards /= np.maximum(np.hypot(towards[:, 0], towards[:, 1]), 1e-9)[:, None]
+    into = np.maximum(np.einsum("eki,eki->ei", step, towards), 0.0)
+    step -= into[:, None] * towards
+    return step
+
+
+def move(b: Battle, step: np.ndarray | None) -> None:
+    """Every copy's units take ``step`` (``[copies, 2, units]``, None: nobody walks), then overlaps are pushed apart.
+
+    The pairwise distances kept for the next tick are those measured before a
+    copy's last push (off by that push, a small fraction of a unit).
+    """
+    if step is not None:
+        np.copyto(b.xy, b.terrain.place(b.xy, b.xy + step))
+    b.measure()
+    moved, depth = _push(b, ALL)
+    for _ in range(MAX_PASSES - 1):
+        crowded = moved[depth > CROWDED]  # another pass where a crowd remains
+        if not crowded.size:
+            return
+        b.measure(crowded)
+        again, depth = _push(b, crowded)
+        moved = crowded[again]
+
+
+def _push(b: Battle, envs: Envs) -> tuple[np.ndarray, np.ndarray]:
+    """One separation pass over copies ``envs`` (measured): the ones it moved (indices into ``envs``) and their
+    deepest overlaps before the push."""
+    if envs is ALL:
+        dist, diff, solid = b.dist, b.diff, b.solid_pairs
+    else:
+        dist, diff, solid = b.dist[envs], b.diff[envs], b.solid_pairs[envs]
+    overlap = b.pair_radius32 - dist
+    overlap *= solid
+    deepest = np.maximum.reduce(overlap, axis=(1, 2))
+    overlapping = deepest > OVERLAP
+    b.overlapping[envs] = overlapping
+    if not np.count_nonzero(overlapping):
+        return _NONE, _NONE
+    np.maximum(overlap, 0.0, out=overlap)
+    overlap *= b.give_way
+    overlap /= dist
+    overlap *= overlapping[:, None, None]
+    old = b.xy[envs]
+    b.xy[envs] = b.terrain.place(old, old - np.einsum("eij,ekij->eki", overlap, diff))
+    moved = np.flatnonzero(overlapping)
+    return moved, deepest[moved]
