@@ -57,6 +57,16 @@ def test_a_vector_env_trains_to_the_numbers_of_its_single_envs(cls, hyper, steps
     assert a == b
 
 
+@pytest.mark.parametrize("task", ["mpe/speaker-listener-v0", "mpe/predator-prey-pt-v0"])
+def test_agents_of_different_sizes_train_alike_on_the_vector_env(task):
+    """Speaker-listener's agents differ in observations and actions: padded alike on both paths."""
+    make = [lambda: troupe_envs.make(task, max_cycles=10)] * 3
+    on_singles = IPPO(make, seed=1, n_envs=3).learn(300)
+    on_vector = IPPO(troupe_envs.make_vec(task, 3, max_cycles=10), seed=1).learn(300)
+    assert on_vector.spaces == on_singles.spaces
+    same_parameters(on_vector, on_singles)
+
+
 def random_policy(rng: np.random.Generator):
     def step(obs, avail, hidden, mode):
         return (rng.random(avail.shape) * avail).argmax(axis=2), hidden

@@ -6,9 +6,12 @@ batched env plugs in by offering the same):
 * ``num_envs`` (int), ``possible_agents`` (list of names), ``max_cycles``
   (the time limit, or pass ``episode_limit=`` to the model);
 * ``agent_observation_space`` (one agent's ``Box``, or a ``Dict`` with an
-  ``"observation"`` Box), ``agent_action_space`` (``Discrete``, the same for
-  every agent), optionally ``single_state_space`` (one copy's global state,
-  a ``Box``) and ``state()`` -> ``[num_envs, *state_shape]``;
+  ``"observation"`` Box), ``agent_action_space`` (``Discrete``), the spaces
+  every agent's arrays have (padded to the largest agent where they differ,
+  masks 0 for the padding actions), and optionally ``agent_observation_spaces``
+  and ``agent_action_spaces`` (each agent's own, a dict by name); optionally
+  ``single_state_space`` (one copy's global state, a ``Box``) and ``state()``
+  -> ``[num_envs, *state_shape]``;
 * ``reset(seed=[s_0, ..., s_{E-1}])`` (``None`` entries continue a copy's
   random stream, ``seed=None`` all of them) -> ``(obs [E, N, ...], infos)``;
 * ``step(actions [E, N])`` -> ``(obs, rewards [E, N], terminations [E, N],
@@ -57,9 +60,12 @@ class ArrayEnvAdapter(VectorAdapter):
         if not isinstance(obs_space, spaces.Box):
             raise ValueError(f"the vector env's observations are {obs_space}; these algorithms need a Box")
         self.obs_dim = int(np.prod(obs_space.shape))
-        self.obs_sizes = [self.obs_dim] * self.n_agents
-        self.agent_actions = discrete_actions(self.agents, [vec.agent_action_space] * self.n_agents)
-        self.n_actions = self.agent_actions[0]
+        # agents whose spaces differ come padded to the largest; their own spaces, where the env gives them
+        own_obs = getattr(vec, "agent_observation_spaces", None) or dict.fromkeys(self.agents, obs_space)
+        self.obs_sizes = [int(np.prod(space_obs(own_obs[a]).shape)) for a in self.agents]
+        own_actions = getattr(vec, "agent_action_spaces", None) or dict.fromkeys(self.agents, vec.agent_action_space)
+        self.agent_actions = discrete_actions(self.agents, [own_actions[a] for a in self.agents])
+        self.n_actions = discrete_actions(["every agent"], [vec.agent_action_space])[0]
         state_space = getattr(vec, "single_state_space", None)
         self.has_state = isinstance(state_space, spaces.Box) and hasattr(vec, "state")
         self.state_dim = int(np.prod(state_space.shape)) if self.has_state else self.obs_dim * self.n_agents
