@@ -10,7 +10,7 @@ from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
 from troupe_envs._utils.actions import ActionChecker
-from troupe_envs._utils.viewer import Viewer
+from troupe_envs._utils.viewer import Viewer, shown
 
 
 class TroupeParallelEnv(ParallelEnv):
@@ -76,9 +76,7 @@ class TroupeParallelEnv(ParallelEnv):
         frame = self._render_frame()
         if self.render_mode == "rgb_array":
             return frame
-        if self._viewer is None:
-            self._viewer = Viewer(self.task_id or self.metadata["name"])
-        self._viewer.show(frame, self.metadata["render_fps"])
+        self._viewer = shown(self._viewer, self.task_id or self.metadata["name"], frame, self.metadata["render_fps"])
         return None
 
     def close(self) -> None:

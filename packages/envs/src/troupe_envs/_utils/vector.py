@@ -42,7 +42,7 @@ from troupe_envs._utils.actions import BatchActionChecker
 from troupe_envs._utils.base import TroupeParallelEnv
 from troupe_envs._utils.batched import ALL, BatchedGame, Envs
 from troupe_envs._utils.params import Params
-from troupe_envs._utils.viewer import Viewer
+from troupe_envs._utils.viewer import Viewer, shown
 
 Seeds = int | Sequence[int | None] | None
 
@@ -180,9 +180,8 @@ class TroupeVectorEnv:
         frame = self._game.render_rgb(int(index))
         if self.render_mode == "rgb_array":
             return frame
-        if self._viewer is None:
-            self._viewer = Viewer(f"{self.task_id or self.metadata['name']} [{index}]")
-        self._viewer.show(frame, self.metadata["render_fps"])
+        title = f"{self.task_id or self.metadata['name']} [{index}]"
+        self._viewer = shown(self._viewer, title, frame, self.metadata["render_fps"])
         return None
 
     def close(self) -> None:

@@ -42,3 +42,10 @@ class Viewer:
         if self._pygame is not None and self._screen is not None:
             self._pygame.display.quit()
         self._screen = None
+
+
+def shown(viewer: Viewer | None, title: str, frame: np.ndarray, fps: int) -> Viewer:
+    """``frame`` shown in ``viewer``, made (titled ``title``) on first use: the viewer to keep."""
+    viewer = viewer if viewer is not None else Viewer(title)
+    viewer.show(frame, fps)
+    return viewer
