@@ -16,6 +16,7 @@ from troupe_baselines.iql import IQL
 from troupe_baselines.maddpg import MADDPG
 from troupe_baselines.mappo import MAPPO
 from troupe_baselines.qmix import QMIX
+from troupe_baselines.seed_group import SeedGroup
 from troupe_baselines.vdn import VDN
 from troupe_baselines.version import __version__
 
@@ -45,6 +46,7 @@ __all__ = [
     "CentralV",
     "ModelFileError",
     "MultiAgentEnvAdapter",
+    "SeedGroup",
     "VectorAdapter",
     "__version__",
 ]

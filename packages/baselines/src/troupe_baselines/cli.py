@@ -38,11 +38,23 @@ from troupe_baselines.cli_input import (
     read_run_info,
     refuse,
     require_pillow,
+    seed_list,
 )
 from troupe_baselines.common.io import atomic_write
 from troupe_baselines.common.logger import LOG_FORMATS
 from troupe_baselines.common.save_util import ModelFileError, load_model
-from troupe_baselines.run_folder import DEFAULT_LOG_FORMATS, TrainingRun, best_and_final, new_run, resumed_run, train
+from troupe_baselines.run_folder import (
+    DEFAULT_LOG_FORMATS,
+    TrainingRun,
+    best_and_final,
+    new_group,
+    new_run,
+    resumed_group,
+    resumed_run,
+    train,
+    train_group,
+)
+from troupe_baselines.seed_group import SeedGroup
 
 __all__ = ["eval_main", "make_env_factory", "parse_value", "train_main"]
 
@@ -68,6 +80,12 @@ def train_parser() -> argparse.ArgumentParser:
         help="environment steps to train (default 2M); with --resume, the run's new budget",
     )
     p.add_argument("--seed", type=at_least(0), help="random seed (default 0)")
+    p.add_argument(
+        "--seeds",
+        type=seed_list,
+        help="several seeds trained together in one process (e.g. 0-9): one run folder per seed "
+        "(IQL, VDN, QMIX, IA2C, Central-V, IPPO, MAPPO)",
+    )
     p.add_argument(
         "--eval-freq", type=at_least(0), help="evaluate every N steps (default 50000; 0: at the start and end only)"
     )
@@ -98,6 +116,8 @@ def train_parser() -> argparse.ArgumentParser:
 def train_main(argv: list[str] | None = None) -> int:
     args = train_parser().parse_args(argv)
     th.set_num_threads(args.threads)
+    if args.seeds is not None or (args.resume and _in_a_group(args.resume)):
+        return _train_group(args)
     try:  # every input is checked here, before the run folder is made or changed
         run = _resumed_run(args) if args.resume else _new_run(args)
     except REFUSED as err:
@@ -114,8 +134,53 @@ def train_main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _in_a_group(folder: Path) -> bool:
+    """Whether the run in ``folder`` trained in a seed group of several seeds (then it resumes with its group)."""
+    try:
+        place = read_run_info(folder).get("seed_group")
+    except REFUSED:
+        return False  # the ordinary path says what is wrong with the folder
+    return place is not None and len(place["seeds"]) > 1
+
+
+def _train_group(args: argparse.Namespace) -> int:
+    """``--seeds``, or ``--resume`` of a group's run: the seeds' runs trained together, one run folder each."""
+    try:
+        if args.resume:
+            resumed = _resumed_group(args)
+            if resumed is None:
+                return 0
+            group, runs = resumed
+        else:
+            if args.seed is not None:
+                raise UsageError("--seeds trains a run per seed: drop --seed")
+            settings = _new_settings(args)
+            folders = [_run_dir(args, seed) for seed in args.seeds]
+            group, runs = new_group(args.algo, args.env, folders, seeds=args.seeds, **settings)
+    except REFUSED as err:
+        return refuse("troupe-train", err)
+    trained = train_group(group, runs, progress_bar=not args.no_progress)
+    steps = sum(t.steps for t in trained)
+    seconds = max(t.seconds for t in trained)
+    print(
+        f"\n{group.algorithm.name} on {runs[0].info['env']}, seeds {group.seeds} together: {steps:,} steps in "
+        f"{seconds:.0f} s, "
+        f"{steps / max(seconds, 1e-9):,.0f} steps/s in all"
+    )
+    for run, t in zip(runs, trained):
+        best, best_step, final = best_and_final(t)
+        print(f"seed {run.info['seed']}: best {best:.3f} at {best_step} steps, final {final:.3f}, {run.folder}")
+    return 0
+
+
 def _new_run(args: argparse.Namespace) -> TrainingRun:
     """A new run of ``--algo`` on ``--env``, checked and built; its folder is only named."""
+    settings = _new_settings(args)
+    return new_run(args.algo, args.env, _run_dir(args, args.seed), seed=args.seed, **settings)
+
+
+def _new_settings(args: argparse.Namespace) -> dict[str, Any]:
+    """The checked settings of a new run (defaults filled in), as :func:`new_run` takes them."""
     for name, value in TRAIN_DEFAULTS.items():
         if getattr(args, name) is None:
             setattr(args, name, value)
@@ -123,25 +188,46 @@ def _new_run(args: argparse.Namespace) -> TrainingRun:
         raise UsageError("give --algo and --env (or --resume RUN)")
     if args.out.exists() and not args.out.is_dir():
         raise UsageError(f"--out {args.out} is a file; give the folder to make the run folder in")
-    formats = log_formats(args.log_formats)
-    hyper = hyperparameters(args.config, args.set, ALGORITHMS[args.algo].config_class)
+    return {
+        "timesteps": args.timesteps,
+        "eval_freq": args.eval_freq,
+        "eval_episodes": args.eval_episodes,
+        "checkpoint_freq": args.checkpoint_freq,
+        "hyperparameters": hyperparameters(args.config, args.set, ALGORITHMS[args.algo].config_class),
+        "log_formats": log_formats(args.log_formats),
+        "threads": args.threads,
+    }
+
+
+def _run_dir(args: argparse.Namespace, seed: int) -> Path:
+    """``<out>/<algo>-<env>-seed<seed>``, or with the time appended when that folder is not empty."""
     safe_env = args.env.replace("/", "_").replace(":", "_")
-    run_dir = args.out / f"{args.algo}-{safe_env}-seed{args.seed}"
+    run_dir = args.out / f"{args.algo}-{safe_env}-seed{seed}"
     if run_dir.exists() and any(run_dir.iterdir()):
         run_dir = args.out / f"{run_dir.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    return new_run(
-        args.algo,
-        args.env,
-        run_dir,
-        timesteps=args.timesteps,
-        seed=args.seed,
-        eval_freq=args.eval_freq,
-        eval_episodes=args.eval_episodes,
-        checkpoint_freq=args.checkpoint_freq,
-        hyperparameters=hyper,
-        log_formats=formats,
-        threads=args.threads,
+    return run_dir
+
+
+def _resumed_group(args: argparse.Namespace) -> tuple[SeedGroup, list[TrainingRun]] | None:
+    """The seed group of ``--resume``'s run, from its runs' last common checkpoint (``None``: all finished)."""
+    info = read_run_info(args.resume)
+    if args.seeds is not None:
+        raise UsageError("--resume continues the seed group that the run trained in; drop --seeds")
+    check_unchanged(args, info)
+    stored = ",".join(info.get("log_formats", DEFAULT_LOG_FORMATS))
+    formats = log_formats(stored if args.log_formats is None else args.log_formats)
+    notes: list[str] = []
+    resumed = resumed_group(
+        args.resume, timesteps=args.timesteps, log_formats=formats, threads=args.threads, notes=notes
     )
+    if resumed is None:
+        print(
+            f"troupe-train: the seed group of {args.resume} already finished; give --timesteps M to train further",
+            file=sys.stderr,
+        )
+    for note in notes:
+        print(f"troupe-train: {note}", file=sys.stderr)
+    return resumed
 
 
 def _resumed_run(args: argparse.Namespace) -> TrainingRun | None:

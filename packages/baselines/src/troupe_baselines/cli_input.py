@@ -105,6 +105,25 @@ def training_envs(spec: str, n_envs: int) -> Any:
     return [factory for _ in range(n_envs)]
 
 
+def seed_list(text: str) -> list[int]:
+    """``--seeds``: ``0-9``, ``0,3,7`` or a mix (``0-4,10``): distinct seeds >= 0, in the order given."""
+    seeds: list[int] = []
+    try:
+        for part in text.split(","):
+            lo, _, hi = part.strip().partition("-")
+            first, last = int(lo), int(hi) if hi else int(lo)
+            if first < 0 or last < first:
+                raise ValueError
+            seeds.extend(range(first, last + 1))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a list of seeds: give a range 0-9, a list 0,3,7 or both (0-4,10)"
+        ) from None
+    if len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"{text!r} names a seed twice")
+    return seeds
+
+
 def parse_value(text: str) -> Any:
     """A ``--set`` value: JSON (numbers, true/false, null, lists), Python's True/False/None, else the string."""
     python = {"True": True, "False": False, "None": None}

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
+
 from troupe_baselines.common.config import OwnRewardsConfig
 from troupe_baselines.common.on_policy import OnPolicyAlgorithm, OnPolicyConfig
 from troupe_baselines.common.records import Episodes
@@ -32,7 +34,7 @@ class IA2C(OnPolicyAlgorithm):
     config_class = IA2CConfig
     critic_sees = "observation"
 
-    def train(self, episodes: Episodes) -> float:
+    def train(self, episodes: Episodes) -> float | np.ndarray:
         """One A2C update on the episodes just collected; returns the actor loss."""
         c = self.config
         b = self._tensors(episodes)
@@ -40,7 +42,7 @@ class IA2C(OnPolicyAlgorithm):
         advantages, critic_loss = self._critic_step(rewards, b)
         log_pi, entropy = self._log_probs(self._logits(b)[:, :-1], b["actions"])
         mask = b["mask"]
-        loss = -((advantages * log_pi + c.entropy_coef * entropy) * mask).sum() / mask.sum()
+        loss = -self._mean((advantages * log_pi + c.entropy_coef * entropy) * mask, mask)
         actor_loss = self._actor_step(loss, entropy, mask)
         self.n_updates += 1
         update_target([(self.critic, self.target_critic)], c.target_update_interval, self.n_updates)

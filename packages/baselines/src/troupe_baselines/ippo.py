@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import torch as th
 
 from troupe_baselines.common.config import hyperparameter
@@ -34,7 +35,7 @@ class IPPO(IA2C):
     name = "ippo"
     config_class = IPPOConfig
 
-    def train(self, episodes: Episodes) -> float:
+    def train(self, episodes: Episodes) -> float | np.ndarray:
         """One PPO update (``epochs`` passes) on the episodes just collected; returns the last actor loss."""
         c = self.config
         b = self._tensors(episodes)
@@ -48,7 +49,7 @@ class IPPO(IA2C):
             ratio = th.exp(log_pi - old_log_pi)
             clipped = th.clamp(ratio, 1 - c.eps_clip, 1 + c.eps_clip)
             surrogate = th.minimum(ratio * advantages, clipped * advantages)
-            loss = -((surrogate + c.entropy_coef * entropy) * mask).sum() / mask.sum()
+            loss = -self._mean((surrogate + c.entropy_coef * entropy) * mask, mask)
             actor_loss = self._actor_step(loss, entropy, mask)
         self.n_updates += 1
         update_target([(self.critic, self.target_critic)], c.target_update_interval, self.n_updates)

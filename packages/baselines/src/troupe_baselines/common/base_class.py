@@ -32,6 +32,7 @@ from troupe_baselines.common.observations import pack_observations
 from troupe_baselines.common.records import Episodes, Spaces
 from troupe_baselines.common.rewards import training_rewards
 from troupe_baselines.common.runner import EpisodeRunner
+from troupe_baselines.common.stacking import seed_means
 from troupe_baselines.common.utils import limited_threads
 
 Self = TypeVar("Self", bound="MultiAgentAlgorithm")
@@ -47,6 +48,8 @@ class MultiAgentAlgorithm:
     """
 
     name: ClassVar[str] = "base"
+    #: runs this object trains at once: S > 1 only for a seed group's stacked twin (see `troupe_baselines.seed_group`)
+    n_seeds: ClassVar[int] = 1
     config_class: ClassVar[type[AlgorithmConfig]]
     uses_state: ClassVar[bool] = True  # whether training reads the env's global state (IA2C and IPPO do not)
     _resume_files: ClassVar[tuple[str, ...]] = ()  # extra files a resumable checkpoint must hold
@@ -102,7 +105,16 @@ class MultiAgentAlgorithm:
         raise NotImplementedError
 
     def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
-        """Actions ``[env, agent]`` for ``obs [env, agent, obs_dim]``; ``mode`` is explore, evaluate or greedy."""
+        """Actions ``[env, agent]`` for ``obs [env, agent, obs_dim]``; ``mode`` is explore, evaluate or greedy.
+
+        The policy network's outputs, then :meth:`_actions_from` them (a seed
+        group calls the two apart: one stacked network, each run's own choice).
+        """
+        out, hidden = self.policy.act(obs, hidden)
+        return self._actions_from(out, avail, mode), hidden
+
+    def _actions_from(self, out: np.ndarray, avail: np.ndarray, mode: str) -> np.ndarray:
+        """Actions ``[env, agent]`` from the policy network's outputs ``[env, agent, action]`` (the model's ``rng``)."""
         raise NotImplementedError
 
     def _learn_step(self) -> Episodes:  # collect, then train as the family does; returns what was collected
@@ -141,10 +153,30 @@ class MultiAgentAlgorithm:
     def _reward(self, reward: np.ndarray, filled: np.ndarray) -> th.Tensor:
         """Training rewards ``[B, T, N]`` (see :func:`~troupe_baselines.common.rewards.training_rewards`)."""
         c = self.config
-        out = training_rewards(
-            reward, filled, c.team_reward, c.reward_scalarisation, c.standardise_rewards, self.reward_rms
-        )
+        if self.n_seeds > 1:  # a seed group's stacked twin: each run's rows with its own statistics
+            rows = reward.shape[0] // self.n_seeds
+            out = np.concatenate(
+                [
+                    training_rewards(
+                        reward[s * rows : (s + 1) * rows],
+                        filled[s * rows : (s + 1) * rows],
+                        c.team_reward,
+                        c.reward_scalarisation,
+                        c.standardise_rewards,
+                        run.reward_rms,
+                    )
+                    for s, run in enumerate(self._seed_runs)
+                ]
+            )
+        else:
+            out = training_rewards(
+                reward, filled, c.team_reward, c.reward_scalarisation, c.standardise_rewards, self.reward_rms
+            )
         return th.as_tensor(out, dtype=th.float32, device=self.device)
+
+    def _mean(self, numerator: th.Tensor, denominator: th.Tensor) -> th.Tensor:
+        """``numerator.sum() / denominator.sum()``: a loss, or in a seed group each run's (see :func:`seed_means`)."""
+        return seed_means(numerator, denominator, self.n_seeds)
 
     # -------------------------------------------------------------- acting
     def predict(
@@ -209,13 +241,7 @@ class MultiAgentAlgorithm:
         start, start_steps = time.perf_counter(), self.num_timesteps
         with limited_threads(self.n_threads), printing_above_bar(self.logger) if bar else nullcontext():
             while self.num_timesteps < target:
-                episodes = self._learn_step()
-                steps = int(episodes.lengths.sum())
-                self.num_timesteps += steps
-                finished = episodes.episode_returns
-                self.n_episodes += len(finished)
-                self.ep_returns.extend(finished.tolist())
-                self._n_collections += 1
+                steps = self._count_collection(self._learn_step())
                 if bar is not None:
                     bar.update(min(steps, bar.total - bar.n))  # the last episodes may end past the target
                 if log_interval and self._n_collections % log_interval == 0:
@@ -230,6 +256,16 @@ class MultiAgentAlgorithm:
                 callback.on_training_end()
         self._callback = None
         return self
+
+    def _count_collection(self, episodes: Episodes) -> int:
+        """The counters after a collection (steps, episodes, their returns); returns its steps."""
+        steps = int(episodes.lengths.sum())
+        self.num_timesteps += steps
+        finished = episodes.episode_returns
+        self.n_episodes += len(finished)
+        self.ep_returns.extend(finished.tolist())
+        self._n_collections += 1
+        return steps
 
     def _dump_logs(self, start: float, start_steps: int) -> None:
         """One row of the logger: steps, speed, the mean return of the last 100 episodes, the family's values."""

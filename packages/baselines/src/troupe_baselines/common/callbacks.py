@@ -21,7 +21,7 @@ from troupe_baselines.common.io import atomic_write, remove_stale_temporaries
 from troupe_baselines.common.save_util import restored_callback_state
 
 
-def _crossed(previous: int, now: int, every: int) -> bool:
+def crossed(previous: int, now: int, every: int) -> bool:
     return every > 0 and now // every > previous // every
 
 
@@ -107,7 +107,7 @@ class EvalCallback(EventCallback):
     def _on_step(self) -> bool:
         now = self.model.num_timesteps
         keep_going = True
-        if _crossed(self._last_step, now, self.eval_freq):
+        if crossed(self._last_step, now, self.eval_freq):
             keep_going = self.evaluate()
         self._last_step = now
         return keep_going
@@ -184,7 +184,7 @@ class CheckpointCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         now = self.model.num_timesteps
-        if _crossed(self._last_step, now, self.save_freq):
+        if crossed(self._last_step, now, self.save_freq):
             self.save()
         self._last_step = now
         return True

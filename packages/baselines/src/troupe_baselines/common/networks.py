@@ -44,7 +44,12 @@ class AgentNetwork(nn.Module):
         )
         self.fc2 = nn.ModuleList(nn.Linear(hidden_dim, n_actions) for _ in range(copies))
         self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
-        # numpy views of the parameters for `act`, keyed by where their memory is (see `_numpy_weights`)
+        self._after_stacking()
+
+    n_seeds = 1  # S > 1: the stacked networks of a seed group (see `troupe_baselines.common.stacking`)
+
+    def _after_stacking(self) -> None:
+        """Forget the numpy views of the parameters for `act` (keyed by where their memory is; see `_numpy_weights`)."""
         self._numpy_params = list(self.parameters())
         self._numpy_key: list[int] | None = None
         self._numpy_cache: list[list[np.ndarray]] = []
@@ -89,6 +94,8 @@ class AgentNetwork(nn.Module):
         if hidden is None:
             hidden = np.zeros((batch, self.n_agents, self.hidden_dim), np.float32)
         weights = self._numpy_weights()
+        if self.n_seeds > 1:
+            return self._act_stacked(weights, obs, hidden)
         if self.share_parameters:
             w1, b1 = weights[0][:2]
             rows = batch * self.n_agents
@@ -117,10 +124,38 @@ class AgentNetwork(nn.Module):
                 if self.use_rnn:
                     gru = self.core[k]
                     layers[1:2] = [(gru.weight_ih_l0, gru.bias_ih_l0), (gru.weight_hh_l0, gru.bias_hh_l0)]
-                pairs = [(m.weight, m.bias) if isinstance(m, nn.Linear) else m for m in layers]
-                self._numpy_cache.append([a for w, b in pairs for a in (w.detach().numpy().T, b.detach().numpy())])
+                pairs = [m if isinstance(m, tuple) else (m.weight, m.bias) for m in layers]
+                if self.n_seeds > 1:  # [S, in, out] weights, [S, 1, out] biases
+                    arrays = [(w.detach().numpy().swapaxes(1, 2), b.detach().numpy()[:, None]) for w, b in pairs]
+                else:
+                    arrays = [(w.detach().numpy().T, b.detach().numpy()) for w, b in pairs]
+                self._numpy_cache.append([a for pair in arrays for a in pair])
             self._numpy_key = key
         return self._numpy_cache
+
+    def _act_stacked(
+        self, weights: list[list[np.ndarray]], obs: np.ndarray, hidden: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`act` for a seed group: rows ``[S * E, ...]`` seed-major, each block by its run's weights."""
+        S, N, H = self.n_seeds, self.n_agents, self.hidden_dim
+        E, D = obs.shape[0] // S, obs.shape[-1]
+        if self.share_parameters:
+            w1, b1 = weights[0][:2]
+            x = obs.reshape(S, E * N, D) @ w1[:, :D]
+            if self.add_agent_id:
+                b1 = (w1[:, D:] + b1)[:, None]  # [S, 1, N, H]: each agent's id row and the bias
+            x = x.reshape(S, E, N, -1)
+            x += b1
+            out, h = self._act_rest(weights[0], x.reshape(S, E * N, -1), hidden.reshape(S, E * N, H))
+            return out.reshape(S * E, N, -1), h.reshape(S * E, N, H)
+        outs = [
+            self._act_rest(w, obs[:, i].reshape(S, E, D) @ w[0] + w[1], hidden[:, i].reshape(S, E, H))
+            for i, w in enumerate(weights)
+        ]
+        return (
+            np.stack([o.reshape(S * E, -1) for o, _ in outs], axis=1),
+            np.stack([h.reshape(S * E, H) for _, h in outs], axis=1),
+        )
 
     def _act_rest(self, weights: list[np.ndarray], x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Everything after the first layer's affine map ``x``: ReLU, core, output layer."""
@@ -132,12 +167,12 @@ class AgentNetwork(nn.Module):
             gi += b_ih
             gh = h @ w_hh
             gh += b_hh
-            rz = gi[:, : 2 * H] + gh[:, : 2 * H]
+            rz = gi[..., : 2 * H] + gh[..., : 2 * H]
             rz = 1.0 / (1.0 + np.exp(-rz))
-            n = gh[:, 2 * H :] * rz[:, :H]
-            n += gi[:, 2 * H :]
+            n = gh[..., 2 * H :] * rz[..., :H]
+            n += gi[..., 2 * H :]
             np.tanh(n, out=n)
-            h = (n + rz[:, H:] * (h - n)).astype(np.float32, copy=False)
+            h = (n + rz[..., H:] * (h - n)).astype(np.float32, copy=False)
         else:
             w_core, b_core, w_out, b_out = weights[2:]
             h = x @ w_core
@@ -169,9 +204,13 @@ class AgentNetwork(nn.Module):
         batch, steps, agents = obs.shape[:3]
         if not self.use_rnn:
             return self.fc2[k](F.relu(self.core[k](F.relu(self.fc1[k](obs)))))
+        h0 = None if hidden is None else hidden.reshape(1, batch * agents, -1).contiguous()
+        if self.n_seeds > 1:  # stacked layers take the seed-major batch first; only the GRU runs time-major
+            x = F.relu(self.fc1[k](obs)).transpose(0, 1).reshape(steps, batch * agents, -1)
+            out, _ = self.core[k](x, h0)
+            return self.fc2[k](out.view(steps, batch, agents, -1).transpose(0, 1))
         # time-major from the start: the (narrow) observations are reordered, not the wide hidden layers
         x = F.relu(self.fc1[k](obs.transpose(0, 1).reshape(steps, batch * agents, -1)))
-        h0 = None if hidden is None else hidden.reshape(1, batch * agents, -1).contiguous()
         out, _ = self.core[k](x, h0)
         return self.fc2[k](out).view(steps, batch, agents, -1).transpose(0, 1)
 

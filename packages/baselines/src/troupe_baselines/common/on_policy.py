@@ -19,6 +19,7 @@ import copy
 import dataclasses
 from typing import ClassVar, Literal
 
+import numpy as np
 import torch as th
 from torch import nn
 from torch.nn import functional as F
@@ -30,7 +31,7 @@ from troupe_baselines.common.networks import AgentNetwork, CriticNetwork, with_a
 from troupe_baselines.common.records import Episodes
 from troupe_baselines.common.returns import lambda_returns, nstep_returns
 from troupe_baselines.common.stochastic_policy import StochasticPolicyMixin
-from troupe_baselines.common.utils import clip_and_step
+from troupe_baselines.common.utils import clip_and_step, logged_value
 
 
 @dataclasses.dataclass
@@ -100,7 +101,7 @@ class OnPolicyAlgorithm(StochasticPolicyMixin, MultiAgentAlgorithm):
         self.logger.record("train/loss", self.train(episodes))
         return episodes
 
-    def train(self, episodes: Episodes) -> float:
+    def train(self, episodes: Episodes) -> float | np.ndarray:
         """One update on the episodes just collected; returns the actor loss."""
         raise NotImplementedError
 
@@ -141,23 +142,25 @@ class OnPolicyAlgorithm(StochasticPolicyMixin, MultiAgentAlgorithm):
             return lambda_returns(rewards, values, b["terminated"], b["lengths"], c.gamma, c.td_lambda)
         return nstep_returns(rewards, values, b["terminated"], b["lengths"], c.gamma, c.q_nstep)
 
-    def _fit_critic(self, targets: th.Tensor, values: th.Tensor, mask: th.Tensor) -> tuple[th.Tensor, float]:
+    def _fit_critic(
+        self, targets: th.Tensor, values: th.Tensor, mask: th.Tensor
+    ) -> tuple[th.Tensor, float | np.ndarray]:
         """One regression step of the critic towards ``targets``; returns the masked errors and the loss."""
         td = (targets - values) * mask
-        loss = (td**2).sum() / mask.sum()
+        loss = self._mean(td**2, mask)
         clip_and_step(self.critic_optimizer, loss, self.config.grad_norm_clip)
-        return td.detach(), float(loss.detach())
+        return td.detach(), logged_value(loss)
 
-    def _critic_step(self, rewards: th.Tensor, b: dict[str, th.Tensor]) -> tuple[th.Tensor, float]:
+    def _critic_step(self, rewards: th.Tensor, b: dict[str, th.Tensor]) -> tuple[th.Tensor, float | np.ndarray]:
         """One update of ``V``; returns the advantages (targets minus the values before the update) and the loss."""
         inputs = self.critic_features(b["obs"], b["state"])
         with th.no_grad():
             targets = self._critic_targets(rewards, self.target_critic(inputs).squeeze(-1), b)
         return self._fit_critic(targets, self.critic(inputs).squeeze(-1)[:, :-1], b["mask"])
 
-    def _actor_step(self, loss: th.Tensor, entropy: th.Tensor, mask: th.Tensor) -> float:
+    def _actor_step(self, loss: th.Tensor, entropy: th.Tensor, mask: th.Tensor) -> float | np.ndarray:
         """One step of the actor on ``loss``; logs the entropy and gradient norm; returns the loss."""
         grad_norm = clip_and_step(self.actor_optimizer, loss, self.config.grad_norm_clip)
-        self.logger.record("train/entropy", float((entropy.detach() * mask).sum() / mask.sum()))
+        self.logger.record("train/entropy", logged_value(self._mean(entropy.detach() * mask, mask)))
         self.logger.record("train/actor_grad_norm", grad_norm)
-        return float(loss.detach())
+        return logged_value(loss)

@@ -29,7 +29,7 @@ env's state in mid-episode cannot be saved).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -83,11 +83,12 @@ class EpisodeRunner:
         self,
         policy_step: PolicyStep,
         mode: str,
-        seed: int | None = None,
+        seed: int | Sequence[int] | None = None,
         segment: int | None = None,
         pieces: bool = False,
     ) -> Episodes:
-        """One collection (see the module doc); ``seed`` reseeds copy ``e`` with ``seed + e`` when it resets them."""
+        """One collection (see the module doc); ``seed`` reseeds copy ``e`` with ``seed + e`` (or ``seed[e]``)
+        when it resets them."""
         env = self.env
         capacity = segment if segment is not None else env.episode_limit
         rows = self._rows
@@ -147,11 +148,12 @@ class EpisodeRunner:
         rows.pending[copies] = False
         self._restart(rows, copies, new_episode=True)
 
-    def _open(self, capacity: int, seed: int | None) -> _Rows:
-        """Fresh rows: every copy reset (copy ``e`` seeded with ``seed + e``)."""
+    def _open(self, capacity: int, seed: int | Sequence[int] | None) -> _Rows:
+        """Fresh rows: every copy reset (copy ``e`` seeded with ``seed + e``, or ``seed[e]``)."""
         env = self.env
         E, n = env.n_envs, env.n_agents
-        obs, state, avail = env.reset(None if seed is None else [seed + e for e in range(E)])
+        seeds = seed if seed is None or isinstance(seed, Sequence) else [seed + e for e in range(E)]
+        obs, state, avail = env.reset(seeds)
         hidden = np.zeros((E, n, self.hidden_dim), np.float32) if self.use_rnn else None
         rows = _Rows(
             obs=np.zeros((E, capacity + 1, n, env.obs_dim), np.float32),

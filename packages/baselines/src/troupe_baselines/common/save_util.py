@@ -256,6 +256,8 @@ def save_checkpoint(model: Any, path: str | os.PathLike[str]) -> Path:
         "ep_returns": list(model.ep_returns),
         "pending_log": {k: _plain(v) for k, v in model.logger.name_to_value.items() if _plain(v) is not None},
         "callbacks": [[type(cb).__name__, cb.checkpoint_state()] for cb in _resumable(model._callback)],
+        # a run of a seed group: its place in the group (troupe_baselines.seed_group)
+        "seed_group": model.runner.group_state() if hasattr(model.runner, "group_state") else None,
     }
     extra = {**model._resume_extras(), "resume.json": json.dumps(state).encode()}
     return save_algorithm(model, path, extra)
@@ -280,6 +282,9 @@ def load_checkpoint(cls: type, path: str | os.PathLike[str], env: Any, device: s
         model._n_collections = state["n_collections"]
         model.ep_returns.extend(state["ep_returns"])
         model._resumed_state = {"pending_log": state["pending_log"], "callbacks": state["callbacks"]}
+        if model.env is None:  # a seed group puts them back into its envs
+            model._resumed_state["env_rngs"] = state["env_rngs"]
+        model._resumed_state["seed_group"] = state.get("seed_group")
     except (KeyError, TypeError, ValueError, AttributeError) as err:
         raise ModelFileError(path, f"has a damaged or older resume state ({type(err).__name__}: {err})") from None
     return model

@@ -19,7 +19,7 @@ from troupe_baselines.common.networks import AgentNetwork
 
 
 class StochasticPolicyMixin:
-    """``_policy_step`` for a ``policy`` network and ``config.evaluation_greedy``."""
+    """``_actions_from`` a ``policy`` network's logits, with ``config.evaluation_greedy``."""
 
     policy: AgentNetwork
     config: Any
@@ -30,10 +30,9 @@ class StochasticPolicyMixin:
         """The chance that an exploring agent takes a uniformly random available action instead (none here)."""
         return 0.0
 
-    def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
-        logits, hidden = self.policy.act(obs, hidden)
+    def _actions_from(self, logits: np.ndarray, avail: np.ndarray, mode: str) -> np.ndarray:
         greedy = mode == "greedy" or (mode == "evaluate" and self.config.evaluation_greedy)
         actions = categorical_actions(logits, avail, self.rng, sample=not greedy)
         if mode == "explore":
             actions = with_random_actions(actions, avail, self.exploration_epsilon, self.rng)
-        return actions, hidden
+        return actions

@@ -11,15 +11,29 @@ import torch as th
 from threadpoolctl import threadpool_limits
 from torch import nn
 
+from troupe_baselines.common.stacking import clip_and_step_seeds
 
-def clip_and_step(optimizer: th.optim.Optimizer, loss: th.Tensor, max_norm: float) -> float:
-    """One step of ``optimizer`` on ``loss`` with the gradient norm clipped to ``max_norm``; returns the norm."""
+
+def clip_and_step(optimizer: th.optim.Optimizer, loss: th.Tensor, max_norm: float) -> float | np.ndarray:
+    """One step of ``optimizer`` on ``loss`` with the gradient norm clipped to ``max_norm``; returns the norm.
+
+    A seed group's losses ``[S]`` are clipped per run
+    (:func:`~troupe_baselines.common.stacking.clip_and_step_seeds`): then the norms are ``[S]``.
+    """
+    if loss.dim() == 1:
+        return clip_and_step_seeds(optimizer, loss, max_norm)
     optimizer.zero_grad()
     params = [p for g in optimizer.param_groups for p in g["params"]]
     loss.backward(inputs=params)  # no gradients for other networks the loss went through (MADDPG's critic)
     grad_norm = th.nn.utils.clip_grad_norm_(params, max_norm)
     optimizer.step()
     return float(grad_norm)
+
+
+def logged_value(value: th.Tensor) -> float | np.ndarray:
+    """A loss or statistic for the logger: a float, or a seed group's ``[S]`` values (one per run)."""
+    value = value.detach()
+    return float(value) if value.dim() == 0 else value.cpu().numpy()
 
 
 def update_target(pairs: list[tuple[nn.Module, nn.Module]], interval: float, n_updates: int) -> None:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from typing import Any
 
 import numpy as np
 import torch as th
@@ -22,7 +21,7 @@ from troupe_baselines.common.config import hyperparameter
 from troupe_baselines.common.distributions import linear_epsilon, with_random_actions
 from troupe_baselines.common.networks import AgentNetwork
 from troupe_baselines.common.off_policy import OffPolicyAlgorithm, OffPolicyConfig
-from troupe_baselines.common.utils import clip_and_step, update_target
+from troupe_baselines.common.utils import clip_and_step, logged_value, update_target
 
 
 @dataclasses.dataclass
@@ -77,11 +76,10 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
         c = self.config
         return linear_epsilon(c.epsilon_start, c.epsilon_finish, c.epsilon_anneal_time, self.num_timesteps)
 
-    def _policy_step(self, obs: np.ndarray, avail: np.ndarray, hidden: Any, mode: str) -> tuple[np.ndarray, Any]:
+    def _actions_from(self, q: np.ndarray, avail: np.ndarray, mode: str) -> np.ndarray:
         """Epsilon-greedy over the available actions (epsilon 0 when greedy, ``evaluation_epsilon`` in evaluations)."""
-        q, hidden = self.policy.act(obs, hidden)
         epsilon = {"explore": self.epsilon, "evaluate": self.config.evaluation_epsilon, "greedy": 0.0}[mode]
-        return self._select(q, avail, epsilon), hidden
+        return self._select(q, avail, epsilon)
 
     def _select(self, q: np.ndarray, avail: np.ndarray, epsilon: float) -> np.ndarray:
         """Epsilon-greedy over the available actions; ``q``/``avail`` are ``[env, agent, action]``."""
@@ -92,7 +90,7 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
         self.logger.record("rollout/exploration_rate", self.epsilon)
 
     # -------------------------------------------------------------- learning
-    def train(self) -> float:
+    def train(self) -> float | np.ndarray:
         """One gradient step on a batch of episodes; returns the loss."""
         c = self.config
         batch = self.buffer.sample(c.batch_size, self.rng)
@@ -125,7 +123,7 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
                 target_max = self.target_mixer(target_max, states[:, 1:])
         targets = reward + c.gamma * (1 - terminated.unsqueeze(-1)) * target_max
         td = (chosen - targets.detach()) * mask.unsqueeze(-1)
-        loss = (td**2).sum() / (mask.sum() * td.shape[-1])
+        loss = self._mean(td**2, mask.unsqueeze(-1).expand_as(td))
         grad_norm = clip_and_step(self.optimizer, loss, c.grad_norm_clip)
         self.n_updates += 1
         pairs = [(self.policy, self.target_policy)]
@@ -133,4 +131,4 @@ class ValueBasedAlgorithm(OffPolicyAlgorithm):
             pairs.append((self.mixer, self.target_mixer))
         update_target(pairs, c.target_update_interval, self.n_updates)
         self.logger.record("train/grad_norm", grad_norm)
-        return float(loss.detach())
+        return logged_value(loss)
