@@ -20,7 +20,7 @@ pytestmark = pytest.mark.slow
 COMPARED = ["results/evaluations.csv", "report/max_returns.csv", "report/average_returns.csv", "reevaluation.json"]
 
 
-def small() -> Study:
+def small(**extra) -> Study:
     return Study(
         name="ray",
         tasks=["lbf/8x8-2p-3f-v0"],
@@ -32,6 +32,7 @@ def small() -> Study:
         configs={"vdn": {"small": {"batch_size": 8, "buffer_size": 200}}, "ia2c": {"two": {"n_envs": 2}}},
         reevaluation={"episodes": 4},
         report={"bootstrap": 20},
+        **extra,
     )
 
 
@@ -41,6 +42,21 @@ def test_ray_gives_the_files_of_the_local_pool(tmp_path):
     small().run(local, workers=2)
     a_local_ray_gives_the_local_pools_files(local, tmp_path / "ray")
     two_nodes_without_a_shared_folder_and_a_lost_node(local, tmp_path / "cluster")
+
+
+def test_ray_trains_seed_groups_as_the_local_pool(tmp_path):
+    """A unit of two seeds, its two run folders mirrored to the driver's node."""
+    local = tmp_path / "local"
+    small(seed_groups=True).run(local, workers=2)
+    ray.init(num_cpus=2, include_dashboard=False)
+    try:
+        small(seed_groups=True).run(tmp_path / "ray", backend="ray")
+    finally:
+        ray.shutdown()
+    same_files(tmp_path / "ray", local)
+    for seed in (0, 1):
+        info = json.loads((tmp_path / "ray" / f"runs/lbf_8x8-2p-3f-v0/ia2c/two/seed{seed}/run.json").read_text())
+        assert info["finished"] and info["seed_group"]["seeds"] == [0, 1]
 
 
 def same_files(out: Path, reference: Path) -> None:

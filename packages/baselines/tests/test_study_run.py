@@ -29,26 +29,31 @@ def study(*args: str, **kwargs) -> subprocess.CompletedProcess:
     return subprocess.run([STUDY, *args], capture_output=True, text=True, timeout=900, env=env, **kwargs)
 
 
-def test_the_smoke_preset_end_to_end_and_after_a_kill(tmp_path):
+@pytest.mark.parametrize("options", [[], ["--seed-groups"]], ids=["runs", "seed-groups"])
+def test_the_smoke_preset_end_to_end_and_after_a_kill(tmp_path, options):
     """One test (pytest-xdist would otherwise run the uninterrupted study once per worker)."""
     out = tmp_path / "smoke"
     start = time.monotonic()
-    done = study("run", "--preset", "smoke", "--out", str(out), "--workers", "2")
+    done = study("run", "--preset", "smoke", "--out", str(out), "--workers", "2", *options)
     assert done.returncode == 0, done.stderr
-    the_smoke_study_is_complete(out)
-    a_killed_driver_resumes_to_the_same_tables(out, time.monotonic() - start, tmp_path / "killed")
+    the_smoke_study_is_complete(out, grouped=bool(options))
+    a_killed_driver_resumes_to_the_same_tables(out, time.monotonic() - start, tmp_path / "killed", options)
 
 
-def the_smoke_study_is_complete(out: Path) -> None:
+def the_smoke_study_is_complete(out: Path, grouped: bool) -> None:
     runs = sorted(p.parent.relative_to(out).as_posix() for p in out.glob("runs/*/*/*/seed*/run.json"))
     assert len(runs) == 2 * 2 * 2 * 2  # tasks x algorithms x configs x seeds
     for run in runs:
         info = json.loads((out / run / "run.json").read_text())
         assert info["finished"] and info["keep_models"] and info["study"]["label"] in ("vdn", "ia2c")
+        assert ("seed_group" in info) == grouped  # a configuration's two seeds trained as one group
+        if grouped:
+            assert info["seed_group"] == {"seeds": [0, 1], "folders": ["seed0", "seed1"]}
         models = sorted((out / run / "models").glob("model_*.zip"))
         assert len(models) >= 4  # every evaluation's model: step 0, three more and the last step
+    # the grouped runs' tiny budgets leave every return on 2f-coop at 0 here: no reliability ranking (a note says so)
     for name in [
-        *RESULTS,
+        *(r for r in RESULTS if not (grouped and r == "report/reliability.md")),
         "report/index.html",
         "report/failed_runs.md",
         "report/curves_lbf_8x8-2p-3f-v0.png",
@@ -64,14 +69,17 @@ def the_smoke_study_is_complete(out: Path) -> None:
     assert 'id="vs_paper"' in page and 'id="selected"' in page and 'href="../runs/' in page
     status = study("status", str(out))
     assert status.returncode == 0 and "16 done, 0 running, 0 failed, 0 left" in status.stdout
-    again = study("run", "--preset", "smoke", "--out", str(out), "--no-report")  # nothing left to train
-    assert again.returncode == 0 and "done" not in again.stdout.replace("study folder", "")
+    again = study("run", "--preset", "smoke", "--out", str(out), "--no-report", *(["--seed-groups"] if grouped else []))
+    assert again.returncode == 0 and "done" not in again.stdout.replace("study folder", "")  # nothing left to train
+    if grouped:  # the study folder says how it was run: without the option it is another study
+        other = study("run", "--preset", "smoke", "--out", str(out), "--no-report")
+        assert other.returncode == 2 and "its study.json differs in seed_groups" in other.stderr
 
 
-def a_killed_driver_resumes_to_the_same_tables(reference: Path, duration: float, out: Path) -> None:
+def a_killed_driver_resumes_to_the_same_tables(reference: Path, duration: float, out: Path, options: list) -> None:
     delay = random.Random(os.getpid()).uniform(0.1, 0.7) * duration
     driver = subprocess.Popen(
-        [STUDY, "run", "--preset", "smoke", "--out", str(out), "--workers", "2"],
+        [STUDY, "run", "--preset", "smoke", "--out", str(out), "--workers", "2", *options],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
@@ -79,9 +87,12 @@ def a_killed_driver_resumes_to_the_same_tables(reference: Path, duration: float,
     driver.send_signal(signal.SIGKILL)
     driver.wait()
     time.sleep(1.0)  # its workers die with it (PR_SET_PDEATHSIG)
-    resumed = study("run", "--preset", "smoke", "--out", str(out), "--workers", "2")
+    resumed = study("run", "--preset", "smoke", "--out", str(out), "--workers", "2", *options)
     assert resumed.returncode == 0, resumed.stderr
     for name in RESULTS:
+        if not (reference / name).exists():  # (see the_smoke_study_is_complete)
+            assert not (out / name).exists(), name
+            continue
         assert (out / name).read_bytes() == (reference / name).read_bytes(), f"{name} (killed after {delay:.1f} s)"
 
 

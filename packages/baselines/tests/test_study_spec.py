@@ -59,6 +59,7 @@ def refused(tmp_path: Path, text: str, capsys) -> str:
         (("budget: {off_policy: 1000, ", "budget: {"), "budget has no off_policy"),
         (("grid: {learning_rate", "grid: {learning_rate: [], x"), "line 10: configs.vdn.grid: grid.learning_rate must"),
         (("seeds: [0, 3]", "seeds: [0, 3"), "not valid YAML"),
+        (("seeds: [0, 3]", "seeds: [0, 3]\nseed_groups: yes please"), "line 5: seed_groups must be true or false"),
     ],
 )
 def test_a_bad_study_file_is_refused_naming_the_key_and_line(tmp_path, capsys, change, expected):
@@ -87,6 +88,24 @@ def test_the_plan_expands_tasks_algorithms_configs_grids_and_seeds():
     assert len(narrowed) == 5 and {(r.task, r.label, r.seed) for r in narrowed} == {("mpe/spread-v0", "vdn", 3)}
     with pytest.raises(StudyError, match="the study has no algorithm 'qmix'"):
         Study.from_file(_write(GOOD), algorithms=["qmix"])
+
+
+def test_seed_groups_make_a_unit_of_a_configurations_seeds_where_the_algorithm_stacks():
+    from troupe_baselines.study.plan import units
+
+    text = GOOD.replace("algorithms: [vdn,", "algorithms: [vdn, coma,", 1)
+    assert text != GOOD
+    plan = Study.from_file(_write(text)).plan()
+    grouped = units(plan, seed_groups=True)
+    assert sorted(r.run_id for u in grouped for r in u) == sorted(r.run_id for r in plan)
+    for unit in grouped:
+        assert len({(r.stage, r.task, r.label, r.config) for r in unit}) == 1
+        assert [r.seed for r in unit] == ([0] if unit[0].label == "coma" else [0, 3]) or unit[0].seed == 3
+    assert {len(u) for u in grouped if u[0].label == "coma"} == {1}  # COMA does not stack: a run a unit
+    assert {len(u) for u in grouped if u[0].label != "coma"} == {2}
+    assert {len(u) for u in units(plan, seed_groups=False)} == {1}
+    assert Study.from_file(_write(GOOD), seed_groups=True).spec.seed_groups
+    assert not Study.from_file(_write(GOOD)).spec.seed_groups
 
 
 def test_the_python_api_takes_the_file_keys():

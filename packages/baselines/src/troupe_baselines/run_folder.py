@@ -206,22 +206,33 @@ def train(
     return _finish(run, evaluation, start, start_steps)
 
 
-def train_group(group: SeedGroup, runs: Sequence[TrainingRun], *, progress_bar: bool = False) -> list[Trained]:
+def train_group(
+    group: SeedGroup,
+    runs: Sequence[TrainingRun],
+    *,
+    progress_bar: bool = False,
+    on_checkpoint: Callable[[Path], None] | None = None,
+    callbacks: Sequence[Sequence[BaseCallback]] | None = None,
+) -> list[Trained]:
     """Train the runs of a seed group (``runs[s].model`` is ``group.runs[s]``) to their budget, each in its folder.
 
     Each folder gets what :func:`train` writes for a run alone; the group
     writes every run's checkpoint at one collection (resume the group with
-    :func:`resumed_group`, from any of its folders).
+    :func:`resumed_group`, from any of its folders), then calls
+    ``on_checkpoint(first run's checkpoint)``; ``callbacks[s]`` run after run
+    ``s``'s evaluation callback.
     """
     evaluations = [_start(run, None)[0] for run in runs]
     start, start_steps = time.perf_counter(), [run.model.num_timesteps for run in runs]
     info = runs[0].info
+    extra = callbacks or [[] for _ in runs]
     group.learn(
         max(info["timesteps"] - min(start_steps), 0),
-        callbacks=evaluations,
+        callbacks=[[evaluation, *more] for evaluation, more in zip(evaluations, extra)],
         progress_bar=progress_bar,
         checkpoint_paths=[run.folder / "checkpoints" / LAST for run in runs],
         checkpoint_freq=info["checkpoint_freq"],
+        on_checkpoint=on_checkpoint,
     )
     return [_finish(run, evaluation, start, steps) for run, evaluation, steps in zip(runs, evaluations, start_steps)]
 

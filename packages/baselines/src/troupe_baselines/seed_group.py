@@ -44,7 +44,7 @@ from __future__ import annotations
 import copy
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -260,6 +260,7 @@ class SeedGroup:
         progress_bar: bool = False,
         checkpoint_paths: Sequence[str | Path] | None = None,
         checkpoint_freq: int = 0,
+        on_checkpoint: Callable[[Path], None] | None = None,
     ) -> SeedGroup:
         """Train every run until each has ``total_timesteps`` env steps more than the least trained has now.
 
@@ -268,13 +269,12 @@ class SeedGroup:
         stops the group.  With ``checkpoint_paths`` (one per run) every run's
         checkpoint is written (:meth:`save_checkpoints`) whenever the least
         trained run passes a multiple of ``checkpoint_freq`` steps (0: at the
-        end only), and at the end.
+        end only), and at the end; then ``on_checkpoint(the first run's path)``.
         """
         check_count("total_timesteps", total_timesteps, ge=0)
         if len(self.runs) == 1:
-            return self._learn_alone(
-                total_timesteps, callbacks, log_interval, progress_bar, checkpoint_paths, checkpoint_freq
-            )
+            checkpoints = (checkpoint_paths, checkpoint_freq, on_checkpoint)
+            return self._learn_alone(total_timesteps, callbacks, log_interval, progress_bar, *checkpoints)
         if callbacks is not None and len(callbacks) != len(self.runs):
             raise ValueError(f"callbacks: one entry (or None) per run, {len(self.runs)}; got {len(callbacks)}")
         lists = [CallbackList(c) if isinstance(c, list) else c for c in (callbacks or [None] * len(self.runs))]
@@ -305,11 +305,11 @@ class SeedGroup:
                 self._collections += 1
                 now = min(run.num_timesteps for run in self.runs)
                 if checkpoint_paths is not None and crossed(last_checkpoint, now, checkpoint_freq):
-                    self.save_checkpoints(checkpoint_paths)
+                    self._checkpoint(checkpoint_paths, on_checkpoint)
                 last_checkpoint = now
             if bar is not None:
                 bar.close()
-            self._end(lists, checkpoint_paths)
+            self._end(lists, checkpoint_paths, on_checkpoint)
         return self
 
     def _progress_bar(self, target: int, starts: list[int]) -> Any:
@@ -319,15 +319,25 @@ class SeedGroup:
         bar.update(sum(min(step, target) for step in starts))
         return bar
 
-    def _end(self, callbacks: list[BaseCallback | None], checkpoint_paths: Sequence[str | Path] | None) -> None:
+    def _end(
+        self,
+        callbacks: list[BaseCallback | None],
+        checkpoint_paths: Sequence[str | Path] | None,
+        on_checkpoint: Callable[[Path], None] | None,
+    ) -> None:
         """The end of ``learn``: the callbacks' ``on_training_end``, then every run's checkpoint."""
         for cb in callbacks:
             if cb is not None:
                 cb.on_training_end()
         if checkpoint_paths is not None:
-            self.save_checkpoints(checkpoint_paths)
+            self._checkpoint(checkpoint_paths, on_checkpoint)
         for run in self.runs:
             run._callback = None
+
+    def _checkpoint(self, paths: Sequence[str | Path], on_checkpoint: Callable[[Path], None] | None) -> None:
+        written = self.save_checkpoints(paths)
+        if on_checkpoint is not None:
+            on_checkpoint(written[0])
 
     def _learn_alone(
         self,
@@ -337,12 +347,13 @@ class SeedGroup:
         progress_bar: bool,
         checkpoint_paths: Sequence[str | Path] | None,
         checkpoint_freq: int,
+        on_checkpoint: Callable[[Path], None] | None,
     ) -> SeedGroup:
         """A group of one: the run's own ``learn``, a ``CheckpointCallback`` writing its checkpoints."""
         given = None if callbacks is None else callbacks[0]
         cbs = [] if given is None else given if isinstance(given, list) else [given]
         if checkpoint_paths is not None:
-            cbs.append(CheckpointCallback(checkpoint_freq, Path(checkpoint_paths[0]).parent))
+            cbs.append(CheckpointCallback(checkpoint_freq, Path(checkpoint_paths[0]).parent, on_save=on_checkpoint))
         self.runs[0].learn(total_timesteps, cbs or None, log_interval, progress_bar, reset_num_timesteps=False)
         return self
 

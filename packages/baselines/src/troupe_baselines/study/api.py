@@ -69,12 +69,13 @@ class Study:
             check_study_file(study_dir, self.spec)
             executor = make_backend(backend, study_dir, workers, address)
             try:
+                options = (self.spec.retries, retry_failed, log, self.spec.seed_groups)
                 searching = search_runs(self.spec)
                 if searching:
-                    execute_stage(study_dir, searching, executor, self.spec.retries, retry_failed, log)
+                    execute_stage(study_dir, searching, executor, *options)
                     select_search(self.spec, study_dir)
                 final = final_runs(self.spec, selection(self.spec, study_dir))
-                execute_stage(study_dir, final, executor, self.spec.retries, retry_failed, log)
+                execute_stage(study_dir, final, executor, *options)
             finally:
                 executor.close()
             return self.report(study_dir, workers or executor.slots, locked=True) if report else study_dir

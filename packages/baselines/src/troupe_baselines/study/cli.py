@@ -32,6 +32,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--tasks", nargs="+", metavar="TASK", help="only these of the study's tasks")
     run.add_argument("--algos", nargs="+", metavar="ALGO", help="only these of the study's algorithms (labels)")
     run.add_argument("--seeds", nargs="+", type=at_least(0), metavar="SEED", help="only these of the study's seeds")
+    run.add_argument(
+        "--seed-groups",
+        action="store_true",
+        help="train a configuration's seeds together, one process per group (the study file's seed_groups: true)",
+    )
     run.add_argument("--backend", choices=["local", "ray"], default="local", help="local process pool or Ray")
     run.add_argument("--address", help="the Ray cluster's address (default: RAY_ADDRESS, else a local Ray)")
     run.add_argument("--workers", type=at_least(1), help="runs at once (default: the cores here; Ray: its CPUs)")
@@ -63,6 +68,8 @@ def _study(args: argparse.Namespace):
     if (args.file is None) == (args.preset is None):
         raise UsageError("give a study file or --preset NAME (one of them)")
     narrowing = {"tasks": args.tasks, "algorithms": args.algos, "seeds": args.seeds}
+    if getattr(args, "seed_groups", False):
+        narrowing["seed_groups"] = True
     return Study.preset(args.preset, **narrowing) if args.preset else Study.from_file(args.file, **narrowing)
 
 

@@ -24,7 +24,7 @@ from typing import Any, TextIO
 from troupe_baselines.common.io import atomic_write_json
 from troupe_baselines.study.backends import Backend
 from troupe_baselines.study.estimate import cpu_seconds, shipped_speeds
-from troupe_baselines.study.plan import PlannedRun, longest_first
+from troupe_baselines.study.plan import PlannedRun, longest_first, units
 from troupe_baselines.study.spec import StudySpec
 from troupe_baselines.study.worker import is_finished
 from troupe_baselines.study.yaml_lines import StudyError
@@ -74,7 +74,7 @@ def check_study_file(study_dir: Path, spec: StudySpec) -> None:
     path = study_dir / "study.json"
     wanted = spec.to_json()
     if path.exists():
-        held = json.loads(path.read_text())
+        held = StudySpec.from_json(json.loads(path.read_text())).to_json()  # a key added since: its default
         if held != wanted:
             keys = sorted(k for k in set(held) | set(wanted) if held.get(k) != wanted.get(k))
             raise StudyError(
@@ -113,12 +113,16 @@ def execute_stage(
     retries: int,
     retry_failed: bool = False,
     log: TextIO = sys.stdout,
+    seed_groups: bool = False,
 ) -> None:
-    """Train every run of ``runs`` not yet finished, ``backend.slots`` at a time, longest first.
+    """Train every run of ``runs`` not yet finished, ``backend.slots`` units at a time, longest first.
 
-    A failed run is tried again at once, up to ``retries`` more times (resuming
-    from its checkpoint), then recorded as failed; the others go on.  Runs
-    recorded as failed by an earlier driver are left so unless ``retry_failed``.
+    A unit is a run, or with ``seed_groups`` the seeds of a configuration as
+    one seed group (:func:`~troupe_baselines.study.plan.units`).  A failed run
+    is tried again at once, up to ``retries`` more times (resuming from its
+    checkpoint; a group's failed runs as a group), then recorded as failed; the
+    others go on.  Runs recorded as failed by an earlier driver are left so
+    unless ``retry_failed``.
     """
     state = State(study_dir)
     state.data["slots"] = backend.slots  # for the ETA of troupe-study status
@@ -137,34 +141,42 @@ def execute_stage(
         todo.append(run)
     state.save()
     speeds = shipped_speeds()
-    queue = deque(longest_first(todo, speeds))
+    queue = deque(units(longest_first(todo, speeds), seed_groups))
     progress = Progress(len(runs), len(runs) - len(todo), sum(cpu_seconds(r, speeds) for r in todo), log)
-    running: dict[str, PlannedRun] = {}
+    running = 0
     while queue or running:
-        while queue and len(running) < backend.slots:
-            run = queue.popleft()
-            backend.submit(run)
-            running[run.run_id] = run
-            state.set(run.run_id, status="running", attempts=state.run(run.run_id)["attempts"] + 1)
-        for run, result in backend.wait():
-            del running[run.run_id]
-            record = state.run(run.run_id)
-            if result["status"] == "done":
-                where = {k: result[k] for k in ("node", "fetched") if k in result}  # Ray: where it ran, what it resumed
-                state.set(run.run_id, status="done", seconds=record.get("seconds", 0.0) + result["seconds"], **where)
-                progress.finished(run, result, len(running), len(state.failed()), cpu_seconds(run, speeds))
-                continue
-            record["errors"].append(result["error"])
-            if record["attempts"] <= retries:
-                state.set(run.run_id, status="left")
-                progress.say(
-                    f"{run.run_id} failed ({result['error']}); trying again (attempt {record['attempts'] + 1})"
-                )
-                queue.appendleft(run)
-            else:
-                progress.left -= cpu_seconds(run, speeds)
-                state.set(run.run_id, status="failed", error=result["error"], traceback=result.get("traceback", ""))
-                progress.say(f"{run.run_id} FAILED after {record['attempts']} attempt(s): {result['error']}")
+        while queue and running < backend.slots:
+            unit = queue.popleft()
+            backend.submit(unit)
+            running += 1
+            for run in unit:
+                state.set(run.run_id, status="running", attempts=state.run(run.run_id)["attempts"] + 1)
+        for unit, results in backend.wait():
+            running -= 1
+            progress.running = running
+            again = [run for run, result in zip(unit, results) if not _record(state, progress, run, result, retries)]
+            if again:
+                queue.appendleft(tuple(again))
+
+
+def _record(state: State, progress: Progress, run: PlannedRun, result: dict[str, Any], retries: int) -> bool:
+    """Record a run's result; ``False`` if it failed and is to be tried again."""
+    speeds = progress.speeds
+    record = state.run(run.run_id)
+    if result["status"] == "done":
+        where = {k: result[k] for k in ("node", "fetched") if k in result}  # Ray: where it ran, what it resumed
+        state.set(run.run_id, status="done", seconds=record.get("seconds", 0.0) + result["seconds"], **where)
+        progress.finished(run, result, len(state.failed()), cpu_seconds(run, speeds))
+        return True
+    record["errors"].append(result["error"])
+    if record["attempts"] <= retries:
+        state.set(run.run_id, status="left")
+        progress.say(f"{run.run_id} failed ({result['error']}); trying again (attempt {record['attempts'] + 1})")
+        return False
+    progress.left -= cpu_seconds(run, speeds)
+    state.set(run.run_id, status="failed", error=result["error"], traceback=result.get("traceback", ""))
+    progress.say(f"{run.run_id} FAILED after {record['attempts']} attempt(s): {result['error']}")
+    return True
 
 
 class Progress:
@@ -177,11 +189,13 @@ class Progress:
     def __init__(self, total: int, done: int, estimated: float, log: TextIO) -> None:
         self.total, self.done, self.left, self.log = total, done, estimated, log
         self.start, self.steps, self.estimated_done = time.monotonic(), 0, 0.0
+        self.running = 0  # units training now
+        self.speeds = shipped_speeds()
 
     def say(self, text: str) -> None:
         print(f"troupe-study: {text}", file=self.log, flush=True)
 
-    def finished(self, run: PlannedRun, result: dict[str, Any], running: int, failed: int, estimate: float) -> None:
+    def finished(self, run: PlannedRun, result: dict[str, Any], failed: int, estimate: float) -> None:
         self.done += 1
         self.steps += result["steps"]
         self.estimated_done += estimate
@@ -189,7 +203,7 @@ class Progress:
         elapsed = time.monotonic() - self.start
         eta = elapsed / max(self.estimated_done, 1e-9) * max(self.left, 0.0)
         self.say(
-            f"[{self.done}/{self.total} done, {running} running, {failed} failed] {run.run_id}: "
+            f"[{self.done}/{self.total} done, {self.running} running, {failed} failed] {run.run_id}: "
             f"{result['steps']:,} steps in {result['seconds']:.0f} s; study {self.steps / max(elapsed, 1e-9):,.0f} "
             f"steps/s, ETA {format_duration(eta) if self.done + failed < self.total else 'done'}"
         )

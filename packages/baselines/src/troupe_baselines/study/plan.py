@@ -109,6 +109,23 @@ def final_runs(spec: StudySpec, selected: dict[tuple[str, str], tuple[str, dict]
     return out
 
 
+Unit = tuple[PlannedRun, ...]  # what one worker trains: one run, or the seeds of a seed group
+
+
+def units(runs: list[PlannedRun], seed_groups: bool) -> list[Unit]:
+    """``runs`` as work units in their order: with ``seed_groups`` the seeds of a (stage, task, algorithm,
+    config) whose algorithm stacks (:class:`~troupe_baselines.SeedGroup`) as one unit, at its first run's place."""
+    from troupe_baselines import ALGORITHMS
+    from troupe_baselines.seed_group import STACKABLE
+
+    out: dict[tuple, list[PlannedRun]] = {}
+    for run in runs:
+        together = seed_groups and issubclass(ALGORITHMS[run.algorithm], STACKABLE)
+        key = (run.stage, run.task, run.label, run.config) if together else (run.run_id,)
+        out.setdefault(key, []).append(run)
+    return [tuple(group) for group in out.values()]
+
+
 def longest_first(runs: list[PlannedRun], speeds: dict[tuple[str, str], float]) -> list[PlannedRun]:
     """``runs`` ordered by their estimated CPU time, longest first (ties in plan order)."""
     from troupe_baselines.study.estimate import cpu_seconds

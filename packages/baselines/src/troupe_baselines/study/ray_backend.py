@@ -1,4 +1,5 @@
-"""``--backend ray``: each training run is a Ray task on an existing cluster (``pip install "troupe-baselines[ray]"``).
+"""``--backend ray``: each work unit (a run, or a seed group's runs) is a Ray task on an existing cluster
+(``pip install "troupe-baselines[ray]"``).
 
 Every task asks for one CPU (``num_cpus=1``; one torch and one BLAS thread).
 No shared filesystem is needed: a task trains in a temporary folder on its
@@ -20,7 +21,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from troupe_baselines.study.plan import PlannedRun
+from troupe_baselines.study.backends import Finished, failed
+from troupe_baselines.study.plan import PlannedRun, Unit
 from troupe_baselines.study.yaml_lines import StudyError
 
 SYSTEM_RETRIES = 3  # rescheduling of a task whose worker process or node died
@@ -91,24 +93,33 @@ class _Mirror:
         self.sent = now
 
 
-def train_task(run_json: dict[str, Any], sink: Any, shared_dir: str | None) -> dict[str, Any]:
-    """The Ray task: one run, in the shared study folder or in a mirrored temporary folder."""
+def train_task(unit_json: list[dict[str, Any]], sink: Any, shared_dir: str | None) -> list[dict[str, Any]]:
+    """The Ray task: a unit's runs, in the shared study folder or in mirrored temporary folders (one per run)."""
     import ray
 
-    from troupe_baselines.study.worker import execute
+    from troupe_baselines.study.worker import execute_unit
 
-    run = PlannedRun.from_json(run_json)
+    unit = [PlannedRun.from_json(r) for r in unit_json]
     node = ray.get_runtime_context().get_node_id()
     if shared_dir is not None:
-        return {**execute(run, Path(shared_dir) / run.run_id), "node": node}
+        results = execute_unit(unit, [Path(shared_dir) / run.run_id for run in unit])
+        return [{**result, "node": node} for result in results]
     scratch = Path(tempfile.mkdtemp(prefix="troupe-study-"))
     try:
-        mirror = _Mirror(sink, run.run_id, scratch / "run")
-        (scratch / "run").mkdir()
-        fetched = mirror.fetch()
-        result = execute(run, scratch / "run", on_checkpoint=mirror.push)
-        mirror.push()  # the end of the run (or the state it failed in)
-        return {**result, "node": node, "fetched": fetched}
+        folders = [scratch / run.run_id for run in unit]  # a group's folders stay siblings, as run.json names them
+        mirrors = [_Mirror(sink, run.run_id, folder) for run, folder in zip(unit, folders)]
+        fetched = []
+        for folder, mirror in zip(folders, mirrors):
+            folder.mkdir(parents=True)
+            fetched.append(mirror.fetch())
+
+        def push(_checkpoint: Path | None = None) -> None:
+            for mirror in mirrors:
+                mirror.push()
+
+        results = execute_unit(unit, folders, on_checkpoint=push)
+        push()  # the end of the unit (or the state it failed in)
+        return [{**result, "node": node, "fetched": n} for result, n in zip(results, fetched)]
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
@@ -136,28 +147,24 @@ class RayBackend:
         )
         self.shared = str(study_dir.resolve()) if shared_filesystem else None
         self._task = ray.remote(num_cpus=1, max_retries=SYSTEM_RETRIES)(train_task)
-        self._running: dict[Any, PlannedRun] = {}
+        self._running: dict[Any, Unit] = {}
         self.nodes: list[str] = []  # the node of each finished run, in order (tests read it)
 
-    def submit(self, run: PlannedRun) -> None:
-        self._running[self._task.remote(run.to_json(), self.sink, self.shared)] = run
+    def submit(self, unit: Unit) -> None:
+        self._running[self._task.remote([run.to_json() for run in unit], self.sink, self.shared)] = unit
 
-    def wait(self) -> list[tuple[PlannedRun, dict[str, Any]]]:
+    def wait(self) -> list[Finished]:
         ray = _ray()
         ready, _ = ray.wait(list(self._running), num_returns=1)
         out = []
         for ref in ready:
-            run = self._running.pop(ref)
+            unit = self._running.pop(ref)
             try:
-                result = ray.get(ref)
-                self.nodes.append(result.get("node", ""))
+                results = ray.get(ref)
+                self.nodes.extend(result.get("node", "") for result in results)
             except Exception as err:  # the task's node died more often than Ray retries, or Ray failed
-                result = {
-                    "status": "failed",
-                    "error": f"Ray: {type(err).__name__}: {err}".split("\n")[0],
-                    "seconds": 0.0,
-                }
-            out.append((run, result))
+                results = failed(unit, f"Ray: {type(err).__name__}: {err}".split("\n")[0])
+            out.append((unit, results))
         return out
 
     def close(self) -> None:

@@ -17,6 +17,7 @@ A study file (YAML) or ``Study(**keys)`` takes::
     reevaluation: {episodes: 1000}                   # the selected step's models, re-evaluated
     models: all                                       # keep every evaluation's model; "selected": prune after
     retries: 1
+    seed_groups: false                                # true: a config's seeds train together in one process
     report: {interval: std, paper: paper-2020, bootstrap: 1000}   # std or ci95 (t-tests); paper values beside
 
 A configuration is ``{use: NAME or [NAMES], set: {...}, grid: {key: [values]}, family: {FAMILY: {...}}}``
@@ -34,7 +35,7 @@ from troupe_baselines.study.yaml_lines import Located, LocatedList, StudyError
 
 TOP_KEYS = (
     "name", "tasks", "algorithms", "seeds", "budget", "evaluation", "checkpoints", "configs", "search",
-    "reevaluation", "models", "retries", "report",
+    "reevaluation", "models", "retries", "seed_groups", "report",
 )  # fmt: skip
 OFF_POLICY = frozenset({"iql", "vdn", "qmix", "maddpg"})  # the paper's off-policy algorithms (10x fewer steps)
 
@@ -69,6 +70,7 @@ class StudySpec:
     reevaluation_episodes: int = 0
     models: str = "all"
     retries: int = 1
+    seed_groups: bool = False  # the seeds of a (task, algorithm, config) as one SeedGroup where it stacks
     report: dict[str, Any] = dataclasses.field(
         default_factory=lambda: {"interval": "std", "paper": None, "bootstrap": 1000}
     )
@@ -233,6 +235,9 @@ def _parse(data: Any) -> StudySpec:
         raise _fail(report, "interval", f"report.interval must be std or ci95, got {report['interval']!r}")
     if report.get("paper") not in (None, "paper-2020"):
         raise _fail(report, "paper", f"report.paper must be paper-2020 (Table 3) or left out, got {report['paper']!r}")
+    seed_groups = node.get("seed_groups", False)
+    if not isinstance(seed_groups, bool):
+        raise _fail(node, "seed_groups", f"seed_groups must be true or false, got {seed_groups!r}")
     models = node.get("models", "all")
     if models not in ("all", "selected"):
         raise _fail(node, "models", f"models must be all (keep every evaluation's model) or selected, got {models!r}")
@@ -250,6 +255,7 @@ def _parse(data: Any) -> StudySpec:
         reevaluation_episodes=_count(reevaluation, "episodes", "reevaluation.episodes", 0) if reevaluation else 0,
         models=models,
         retries=_count(node, "retries", "retries", 0) if "retries" in node else 1,
+        seed_groups=seed_groups,
         report={
             "interval": report.get("interval", "std"),
             "paper": report.get("paper"),
@@ -286,9 +292,14 @@ def family_of(task: str) -> str:
 
 
 def narrow(
-    spec: StudySpec, tasks: list[str] | None = None, algorithms: list[str] | None = None, seeds: list[int] | None = None
+    spec: StudySpec,
+    tasks: list[str] | None = None,
+    algorithms: list[str] | None = None,
+    seeds: list[int] | None = None,
+    seed_groups: bool = False,
 ) -> StudySpec:
-    """``spec`` with only the given tasks, algorithm labels and seeds (``--tasks/--algos/--seeds``)."""
+    """``spec`` with only the given tasks, algorithm labels and seeds (``--tasks/--algos/--seeds``), and seed groups
+    on with ``seed_groups`` (``--seed-groups``)."""
     for given, have, what in (
         (tasks, spec.tasks, "task"),
         (algorithms, [a.label for a in spec.algorithms], "algorithm"),
@@ -305,4 +316,5 @@ def narrow(
         algorithms=tuple(a for a in spec.algorithms if algorithms is None or a.label in algorithms),
         seeds=tuple(s for s in spec.seeds if seeds is None or s in seeds),
         configs={k: v for k, v in spec.configs.items() if algorithms is None or k in algorithms},
+        seed_groups=spec.seed_groups or seed_groups,
     )

@@ -1,10 +1,12 @@
-"""One training run of a study, in its folder: new, resumed from its last checkpoint, or skipped if finished.
+"""One work unit of a study, in its folders: a run, or a seed group's runs (``seed_groups``); new, resumed from
+the last checkpoint, or skipped if finished.
 
 The same run machinery as ``troupe-train`` (:mod:`troupe_baselines.run_folder`):
-a run killed at any moment resumes exactly.  The run's output goes to
-``stdout.txt`` and SB3's log to ``log.txt`` in its folder.  Whatever the run
-raises (a diverged run's non-finite parameters too) comes back as a failed
-result with its error; the driver retries it or records it.
+a run or a group killed at any moment resumes exactly.  The output goes to
+``stdout.txt`` (a group's: in its first run's folder) and SB3's log to
+``log.txt`` in each run's folder.  Whatever the unit raises (a diverged run's
+non-finite parameters too) comes back as a failed result with its error, for
+each of its runs; the driver retries them or records them.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import contextlib
 import shutil
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -83,14 +85,7 @@ def execute(run: PlannedRun, folder: Path, on_checkpoint: Callable[[Path], None]
                     hyperparameters=run.hyperparameters,
                     log_formats=LOG_FORMATS,
                     keep_models=run.keep_models,
-                    extra_info={
-                        "study": {
-                            "label": run.label,
-                            "config": run.config,
-                            "stage": run.stage,
-                            "set": run.hyperparameters,
-                        }
-                    },
+                    extra_info=_study_info(run),
                 )
             assert training is not None  # not finished (checked above)
             trained = train(training, on_checkpoint=on_checkpoint, callbacks=[DivergenceCheck(run.checkpoint_freq)])
@@ -104,7 +99,81 @@ def execute(run: PlannedRun, folder: Path, on_checkpoint: Callable[[Path], None]
         }
 
 
-def execute_in_study(run_json: dict[str, Any], study_dir: str) -> dict[str, Any]:
-    """:func:`execute` for a process pool: the run as JSON, its folder inside ``study_dir``."""
-    run = PlannedRun.from_json(run_json)
-    return execute(run, Path(study_dir) / run.run_id)
+def _study_info(run: PlannedRun) -> dict[str, Any]:
+    return {"study": {"label": run.label, "config": run.config, "stage": run.stage, "set": run.hyperparameters}}
+
+
+def execute_group(
+    runs: Sequence[PlannedRun], folders: Sequence[Path], on_checkpoint: Callable[[Path], None] | None = None
+) -> list[dict[str, Any]]:
+    """Train the seeds ``runs`` (one task, algorithm and config) as one seed group; a result per run (never raises).
+
+    The group resumes from the last checkpoint that all its runs have; without
+    one (killed before its first) it starts again.
+    """
+    from troupe_baselines.common.seed_checkpoints import consistent_checkpoints
+    from troupe_baselines.run_folder import new_group, resumed_group, train_group
+
+    th.set_num_threads(1)
+    folders = [Path(f) for f in folders]
+    start = time.perf_counter()
+    try:
+        if all(is_finished(f) for f in folders):
+            return [{"status": "done", "steps": 0, "seconds": 0.0, "skipped": True} for _ in runs]
+        resumable = consistent_checkpoints([f / "checkpoints" for f in folders]) is not None
+        for folder in folders:
+            if not resumable and folder.exists():
+                shutil.rmtree(folder)  # killed before the group's first checkpoint: start again
+            folder.mkdir(parents=True, exist_ok=True)
+        with (
+            open(folders[0] / "stdout.txt", "a") as out,
+            contextlib.redirect_stdout(out),
+            contextlib.redirect_stderr(out),
+        ):
+            if resumable:
+                resumed = resumed_group(folders[0], threads=1)
+                assert resumed is not None  # not finished (checked above)
+                group, trainings = resumed
+            else:
+                first = runs[0]
+                group, trainings = new_group(
+                    first.algorithm,
+                    first.task,
+                    folders,
+                    seeds=[r.seed for r in runs],
+                    timesteps=first.timesteps,
+                    eval_freq=first.eval_freq,
+                    eval_episodes=first.eval_episodes,
+                    checkpoint_freq=first.checkpoint_freq,
+                    hyperparameters=first.hyperparameters,
+                    log_formats=LOG_FORMATS,
+                    keep_models=first.keep_models,
+                    extra_info=_study_info(first),
+                )
+            checks = [[DivergenceCheck(runs[0].checkpoint_freq)] for _ in trainings]
+            trained = train_group(group, trainings, on_checkpoint=on_checkpoint, callbacks=checks)
+        by_folder = {t.folder: result for t, result in zip(trainings, trained)}
+        return [{"status": "done", "steps": by_folder[f].steps, "seconds": by_folder[f].seconds} for f in folders]
+    except Exception as err:  # the group's runs are recorded failed, and the study goes on
+        failed = {
+            "status": "failed",
+            "error": f"{type(err).__name__}: {' '.join(str(err).split())}",
+            "traceback": traceback.format_exc(),
+            "seconds": time.perf_counter() - start,
+        }
+        return [dict(failed) for _ in runs]
+
+
+def execute_unit(
+    unit: Sequence[PlannedRun], folders: Sequence[Path], on_checkpoint: Callable[[Path], None] | None = None
+) -> list[dict[str, Any]]:
+    """A result per run of ``unit``: one run alone, or several as a seed group."""
+    if len(unit) == 1:
+        return [execute(unit[0], Path(folders[0]), on_checkpoint)]
+    return execute_group(unit, folders, on_checkpoint)
+
+
+def execute_in_study(unit_json: list[dict[str, Any]], study_dir: str) -> list[dict[str, Any]]:
+    """:func:`execute_unit` for a process pool: the unit's runs as JSON, their folders inside ``study_dir``."""
+    unit = [PlannedRun.from_json(r) for r in unit_json]
+    return execute_unit(unit, [Path(study_dir) / run.run_id for run in unit])
