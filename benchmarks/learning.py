@@ -2,6 +2,11 @@
 
     python benchmarks/learning.py --algo qmix --task lbf/8x8-2p-3f-v0 --steps 2000000 --seeds 0 1 2
     python benchmarks/learning.py --algo vdn --steps 200000 --set learning_rate=0.001
+    python benchmarks/learning.py --algo ia2c --vector --together      # make_vec; the seeds as one SeedGroup
+
+Each seed trains on ``n_envs`` single envs (today's path), on ``troupe_envs.make_vec`` with
+``--vector``, or with ``--together`` all seeds in one process as a ``SeedGroup`` (make_vec with
+every seed's copies); the wall time is each seed's, or the group's for all of them.
 
 Evaluates every ``--eval-freq`` steps over ``--eval-episodes`` episodes (as
 each algorithm evaluates: value-based greedily, actor-critics and MADDPG by
@@ -22,7 +27,7 @@ import numpy as np
 import torch
 
 import troupe_envs
-from troupe_baselines import ALGORITHMS
+from troupe_baselines import ALGORITHMS, SeedGroup
 from troupe_baselines.cli import parse_value
 from troupe_baselines.common.callbacks import EvalCallback
 
@@ -69,6 +74,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--eval-freq", type=int, default=50_000)
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a hyperparameter")
+    parser.add_argument("--vector", action="store_true", help="train on troupe_envs.make_vec (n_envs copies)")
+    parser.add_argument("--together", action="store_true", help="the seeds as one SeedGroup (implies --vector)")
     parser.add_argument(
         "--log-dir", default=None, help="keep each seed's evaluations.npz and best_model.zip under this folder"
     )
@@ -90,10 +97,12 @@ def main(argv: list[str] | None = None) -> None:
     print(f"| seed | final return | max return (step) | wall s |{best_column}")
     print("|---|---|---|---|" + ("---|" if args.best_episodes else ""))
     maxima, reevaluated = [], []
+    cls = ALGORITHMS[args.algo]
+    n_envs = cls.config_class(**hyper).n_envs
+    evaluations = {}
     for seed in args.seeds:
-        model = ALGORITHMS[args.algo](lambda: troupe_envs.make(args.task), seed=seed, **hyper)  # n_envs copies
         log_path = None if args.log_dir is None else f"{args.log_dir}/{args.algo}-seed{seed}"
-        evaluation = EvalCallback(
+        evaluations[seed] = EvalCallback(
             troupe_envs.make(args.task),
             args.eval_freq,
             args.eval_episodes,
@@ -101,20 +110,38 @@ def main(argv: list[str] | None = None) -> None:
             best_model_save_path=log_path,
             verbose=1,
         )
+    models, walls = {}, {}
+    if args.together:
         start = time.perf_counter()
-        model.learn(args.steps, callback=evaluation)
-        evaluation.evaluate()
+        envs = troupe_envs.make_vec(args.task, n_envs * len(args.seeds))
+        group = SeedGroup(cls, envs, args.seeds, **hyper)
+        group.learn(args.steps, callbacks=[[evaluations[s]] for s in args.seeds])
+        for seed, model in zip(args.seeds, group.runs):
+            evaluations[seed].evaluate()
+            models[seed] = model
+        walls = dict.fromkeys(args.seeds, time.perf_counter() - start)
+    for seed in args.seeds:
+        evaluation = evaluations[seed]
+        if not args.together:
+            envs = troupe_envs.make_vec(args.task, n_envs) if args.vector else lambda: troupe_envs.make(args.task)
+            start = time.perf_counter()
+            models[seed] = cls(envs, seed=seed, **hyper).learn(args.steps, callback=evaluation)
+            evaluation.evaluate()
+            walls[seed] = time.perf_counter() - start
+        model = models[seed]
         means = [float(np.mean(r)) for r in evaluation.results]
         k = int(np.argmax(means))
         maxima.append(means[k])
-        wall = time.perf_counter() - start
-        row = f"| {seed} | {means[-1]:.3f} | {means[k]:.3f} ({evaluation.timesteps[k]}) | {wall:.0f} |"
+        row = f"| {seed} | {means[-1]:.3f} | {means[k]:.3f} ({evaluation.timesteps[k]}) | {walls[seed]:.0f} |"
         if args.best_episodes:
+            log_path = f"{args.log_dir}/{args.algo}-seed{seed}"
             best = type(model).load(f"{log_path}/best_model.zip")
             result = best.evaluate(troupe_envs.make(args.task), args.best_episodes, seed=10_000 + seed)
             reevaluated.append(result["mean_return"])
             row += f" {result['mean_return']:.3f} +- {result['std_return']:.3f} |"
         print(row, flush=True)
+    if args.together:
+        print(f"\nthe {len(args.seeds)} seeds trained together in one process: {walls[args.seeds[0]]:.0f} s wall")
     paper = PAPER.get((args.task, args.algo))
     reference = f"{paper[0]} +- {paper[1]}" if paper else "-"
     print(f"\nmaximum return over seeds: {np.mean(maxima):.3f} +- {np.std(maxima):.3f}; paper (Table 3): {reference}")

@@ -50,3 +50,16 @@ def test_learning_benchmark_re_evaluates_each_seeds_best_model(tmp_path, capsys)
     assert "best models over 3 episodes, each seed at its own best step" in out
     with pytest.raises(SystemExit):
         learning.main([*args, "--best-episodes", "3"])  # nowhere to keep the best models
+
+
+def test_learning_benchmark_trains_the_seeds_together(tmp_path, capsys):
+    learning = load(ROOT / "benchmarks" / "learning.py")
+    args = ["--algo", "ia2c", "--task", "matrix/climbing-v0", "--steps", "500", "--seeds", "0", "1"]
+    learning.main([*args, "--eval-freq", "250", "--eval-episodes", "2", "--together", "--log-dir", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert [x.split("|")[1].strip() for x in out.splitlines() if x.startswith("| 0 |") or x.startswith("| 1 |")] == [
+        "0",
+        "1",
+    ]
+    assert "the 2 seeds trained together in one process" in out
+    assert (tmp_path / "ia2c-seed1" / "evaluations.npz").is_file()

@@ -131,6 +131,16 @@ def test_presets_load_and_the_paper_presets_have_the_papers_size(capsys):
     assert "in all: 1,190 runs" in out and "CPU-hours" in out
 
 
+def test_a_dry_run_with_seed_groups_times_the_groups_here(capsys):
+    args = ["run", "--preset", "smoke", "--dry-run", "--measure", "200", "--seed-groups", "--tasks", "lbf/8x8-2p-3f-v0"]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "measured vdn on lbf/8x8-2p-3f-v0:" in out and "measured ia2c on lbf/8x8-2p-3f-v0:" in out
+    assert "timed here, seed groups of 2 seeds where the algorithm stacks" in out
+    assert main(["run", "--preset", "smoke", "--dry-run", "--seed-groups"]) == 0
+    assert "with seed groups, --measure STEPS times the groups" in capsys.readouterr().out
+
+
 def test_the_2021_named_configs_are_tables_12_to_29():
     lines = (Path(__file__).with_name("data") / "paper2021_selected.csv").read_text().splitlines()
     rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))

@@ -9,14 +9,16 @@ from troupe_baselines.study.spec import family_of
 
 
 def measured_speeds(study: Any, steps: int) -> dict[tuple[str, str], float]:
-    """Speeds timed here: each (algorithm, family) of the plan, its first configuration, ``steps`` steps."""
+    """Speeds timed here: each (algorithm, family) of the plan, its first configuration, ``steps`` steps (per run;
+    in a study with seed groups, a group of the study's seeds: the steps of all its runs per second)."""
     seen: dict[tuple[str, str], float] = {}
+    seeds = len(study.spec.seeds) if study.spec.seed_groups else 1
     for run in study.plan():
         family = family_of(run.task)
         key = (run.algorithm, family)
         if key not in seen:
             task = SPEED_TASKS.get(family, run.task)
-            seen[key] = measure(run.algorithm, task, steps, run.hyperparameters)
+            seen[key] = measure(run.algorithm, task, steps, run.hyperparameters, seeds)
             print(f"measured {run.algorithm} on {task}: {seen[key]:,.0f} steps/s", flush=True)
     return seen
 
@@ -47,5 +49,11 @@ def print_dry_run(study: Any, measure_steps: int | None, workers: int | None) ->
     source = (
         "timed here" if measure_steps else "presets/data/speeds.yaml (the development machine; --measure STEPS: yours)"
     )
+    if spec.seed_groups:
+        source += (
+            f", seed groups of {len(spec.seeds)} seeds where the algorithm stacks"
+            if measure_steps
+            else " (of runs alone: with seed groups, --measure STEPS times the groups)"
+        )
     print(f"speeds: {source}; re-evaluations not counted")
     return totals

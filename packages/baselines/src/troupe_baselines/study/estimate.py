@@ -32,15 +32,25 @@ def shipped_speeds() -> dict[tuple[str, str], float]:
     return {(algo, family): float(v) for algo, per in data["speeds"].items() for family, v in per.items()}
 
 
-def measure(algorithm: str, task: str, steps: int, hyperparameters: dict[str, Any] | None = None) -> float:
-    """Training steps per second of ``algorithm`` on ``task`` over ``steps`` steps from scratch, one thread."""
+def measure(
+    algorithm: str, task: str, steps: int, hyperparameters: dict[str, Any] | None = None, seeds: int = 1
+) -> float:
+    """Training steps per second of ``algorithm`` on ``task`` over ``steps`` steps from scratch, one thread, on the
+    envs a study's run trains on; with ``seeds`` > 1 (and an algorithm that stacks) a seed group's steps of all its
+    runs per second, the speed that a grouped study's runs get each."""
     from troupe_baselines import ALGORITHMS
-    from troupe_baselines.cli_input import make_env_factory
+    from troupe_baselines.cli_input import training_envs
+    from troupe_baselines.seed_group import STACKABLE, SeedGroup
 
     cls = ALGORITHMS[algorithm]
     hyper = dict(hyperparameters or {})
-    factory = make_env_factory(task)
-    model = cls([factory] * cls.config_class(**hyper).n_envs, seed=0, n_threads=1, **hyper)
+    n_envs = cls.config_class(**hyper).n_envs
+    if seeds > 1 and issubclass(cls, STACKABLE):
+        group = SeedGroup(cls, training_envs(task, n_envs * seeds), list(range(seeds)), n_threads=1, **hyper)
+        start = time.perf_counter()
+        group.learn(steps)
+        return sum(run.num_timesteps for run in group.runs) / (time.perf_counter() - start)
+    model = cls(training_envs(task, n_envs), seed=0, n_threads=1, **hyper)
     start = time.perf_counter()
     model.learn(steps)
     return model.num_timesteps / (time.perf_counter() - start)

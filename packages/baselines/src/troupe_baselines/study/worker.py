@@ -73,20 +73,7 @@ def execute(run: PlannedRun, folder: Path, on_checkpoint: Callable[[Path], None]
             if (folder / "checkpoints" / "last.zip").exists():
                 training = resumed_run(folder, threads=1)
             else:
-                training = new_run(
-                    run.algorithm,
-                    run.task,
-                    folder,
-                    timesteps=run.timesteps,
-                    seed=run.seed,
-                    eval_freq=run.eval_freq,
-                    eval_episodes=run.eval_episodes,
-                    checkpoint_freq=run.checkpoint_freq,
-                    hyperparameters=run.hyperparameters,
-                    log_formats=LOG_FORMATS,
-                    keep_models=run.keep_models,
-                    extra_info=_study_info(run),
-                )
+                training = new_run(run.algorithm, run.task, folder, seed=run.seed, **_settings(run))
             assert training is not None  # not finished (checked above)
             trained = train(training, on_checkpoint=on_checkpoint, callbacks=[DivergenceCheck(run.checkpoint_freq)])
         return {"status": "done", "steps": trained.steps, "seconds": trained.seconds}
@@ -99,8 +86,20 @@ def execute(run: PlannedRun, folder: Path, on_checkpoint: Callable[[Path], None]
         }
 
 
-def _study_info(run: PlannedRun) -> dict[str, Any]:
-    return {"study": {"label": run.label, "config": run.config, "stage": run.stage, "set": run.hyperparameters}}
+def _settings(run: PlannedRun) -> dict[str, Any]:
+    """What ``new_run`` and ``new_group`` take of a planned run, besides its algorithm, task and seed."""
+    return {
+        "timesteps": run.timesteps,
+        "eval_freq": run.eval_freq,
+        "eval_episodes": run.eval_episodes,
+        "checkpoint_freq": run.checkpoint_freq,
+        "hyperparameters": run.hyperparameters,
+        "log_formats": LOG_FORMATS,
+        "keep_models": run.keep_models,
+        "extra_info": {
+            "study": {"label": run.label, "config": run.config, "stage": run.stage, "set": run.hyperparameters}
+        },
+    }
 
 
 def execute_group(
@@ -137,18 +136,7 @@ def execute_group(
             else:
                 first = runs[0]
                 group, trainings = new_group(
-                    first.algorithm,
-                    first.task,
-                    folders,
-                    seeds=[r.seed for r in runs],
-                    timesteps=first.timesteps,
-                    eval_freq=first.eval_freq,
-                    eval_episodes=first.eval_episodes,
-                    checkpoint_freq=first.checkpoint_freq,
-                    hyperparameters=first.hyperparameters,
-                    log_formats=LOG_FORMATS,
-                    keep_models=first.keep_models,
-                    extra_info=_study_info(first),
+                    first.algorithm, first.task, folders, seeds=[r.seed for r in runs], **_settings(first)
                 )
             checks = [[DivergenceCheck(runs[0].checkpoint_freq)] for _ in trainings]
             trained = train_group(group, trainings, on_checkpoint=on_checkpoint, callbacks=checks)
