@@ -33,6 +33,9 @@ OPTIONS = [
     dict(n_agents=12, request_queue_size=6),  # crowded: chains, cycles and ties
     dict(shelf_rows=3, shelf_columns=5, n_agents=5),  # large
     dict(max_inactivity_steps=4),
+    dict(msg_bits=2),  # MultiDiscrete([5, 2, 2]) actions; the neighbours' messages in the observations
+    dict(msg_bits=1, observation_type="dict", sensor_range=2),
+    dict(msg_bits=3, observation_type="image_dict"),
 ]
 BUSY_OPTIONS = [
     dict(reward_type=reward_type, observation_type=kind)
@@ -180,5 +183,10 @@ def test_render_repr_pickle_and_bad_actions():
     with pytest.raises(ValueError, match=r"action 5 for agent 'agent_1' in env 2 is not in Discrete\(5\)"):
         vec.step([[0, 0], [0, 0], [0, 5]])
     np.testing.assert_array_equal(vec.state(), state)
-    with pytest.raises(NotImplementedError, match="no message bits yet"):
-        troupe_envs.make_vec("rware/tiny-2ag-v0", 2, msg_bits=1)
+    talking = troupe_envs.make_vec("rware/tiny-2ag-v0", 2, msg_bits=2, seed=0)
+    talking.reset()
+    assert talking.action_space.shape == (2, 2, 3) and talking.single_action_space.nvec.tolist() == [[5, 2, 2]] * 2
+    with pytest.raises(ValueError, match=r"shape \(num_envs, n_agents, 3\) = \(2, 2, 3\), 3 ints per agent"):
+        talking.step(np.zeros((2, 2), int))
+    with pytest.raises(ValueError, match=r"action \[1, 2, 0\] for agent 'agent_1' in env 0 is not in MultiDiscrete"):
+        talking.step([[[0, 0, 0], [1, 2, 0]], [[0, 0, 0], [0, 0, 0]]])

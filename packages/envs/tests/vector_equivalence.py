@@ -8,7 +8,8 @@ single env's episode ends, the vector env's ``final_*`` infos must hold what
 the single env ended with and its next values the single env's unseeded
 reset.  Agents with smaller spaces than others (MPE) must match the vector
 env's padded arrays, with zeros after their own values; continuous actions
-(no masks) are uniform in ``[0, 1)``, each agent given its own first entries.
+(no masks) are uniform in ``[0, 1)``, each agent given its own first entries; ``MultiDiscrete`` ones
+(RWARE's message bits) uniform in every part.
 Used by every vectorised family's tests.
 """
 
@@ -48,12 +49,17 @@ def _row(batch, i: int):
     return {key: _row(value, i) for key, value in batch.items()} if isinstance(batch, dict) else batch[i]
 
 
+def _joined(mask):
+    return np.concatenate(mask) if isinstance(mask, tuple) else mask
+
+
 def _check_start(vec_obs, vec_infos, vec_state, singles, i, obs, infos, where):
     agents = singles[i].possible_agents
     _assert_equal(_row(vec_obs, i), _stack([obs[a] for a in agents]), f"{where}: observations of copy {i}")
     assert ("action_mask" in vec_infos) == ("action_mask" in infos[agents[0]]), f"{where}: masks of copy {i}"
     if "action_mask" in vec_infos:
-        masks = _stack([infos[a]["action_mask"] for a in agents])
+        # a MultiDiscrete agent's masks (a tuple, one per part) lie side by side in the vector env's
+        masks = _stack([_joined(infos[a]["action_mask"]) for a in agents])
         np.testing.assert_array_equal(vec_infos["action_mask"][i], masks, err_msg=f"{where}: masks of copy {i}")
     np.testing.assert_array_equal(vec_state[i], singles[i].state(), err_msg=f"{where}: state of copy {i}")
     for key, value in vec_infos.items():
@@ -78,7 +84,11 @@ def assert_plays_like_single_envs(
     rng = np.random.default_rng(seed)
     ended = 0
     for t in range(steps):
-        if "action_mask" in infos:
+        nvec = getattr(vec.action_space, "nvec", None)
+        if nvec is not None and nvec.ndim == 3:  # MultiDiscrete agents (RWARE's message bits): every part uniform
+            actions = rng.integers(0, nvec)
+            chosen = [dict(zip(agents, row)) for row in actions]
+        elif "action_mask" in infos:
             masks = infos["action_mask"]
             actions = (rng.random(masks.shape) * masks).argmax(axis=2)  # uniform among the legal actions
             chosen = [dict(zip(agents, row.tolist())) for row in actions]

@@ -161,7 +161,8 @@ class _BoxCheck:
 
 class BatchActionChecker:
     """Checks a vector env's actions: an int array ``[num_envs, n_agents]``, agent ``j``'s in ``Discrete(n[j])``;
-    or, for agents that all have one ``Box``, a float array ``[num_envs, n_agents, *box.shape]`` inside it.
+    for agents that all have one ``Box``, a float array ``[num_envs, n_agents, *box.shape]`` inside it; for
+    agents that all have one ``MultiDiscrete(nvec)``, an int array ``[num_envs, n_agents, len(nvec)]``.
 
     A bad array raises ``ValueError`` saying what shape and values are
     wanted; a value outside its agent's space names the copy and the agent.
@@ -171,6 +172,16 @@ class BatchActionChecker:
         self.agents = list(action_spaces)
         first = next(iter(action_spaces.values()))
         self._box: _BoxCheck | None = None
+        self._nvec: np.ndarray | None = None
+        if isinstance(first, spaces.MultiDiscrete):
+            if any(space != first for space in action_spaces.values()) or first.nvec.ndim != 1:
+                raise TypeError(
+                    f"BatchActionChecker checks agents that share one 1-D MultiDiscrete, not {action_spaces}"
+                )
+            self._nvec = first.nvec.astype(np.int64)
+            self.sizes = self._nvec
+            self.shape = (num_envs, len(self.agents), len(self._nvec))
+            return
         if isinstance(first, spaces.Box):
             if any(space != first for space in action_spaces.values()):
                 raise TypeError(f"BatchActionChecker checks agents that all have one Box space, not {action_spaces}")
@@ -191,14 +202,22 @@ class BatchActionChecker:
         if array is None or array.dtype.kind not in "iu":
             got = f"{array.dtype} values" if array is not None else f"a {type(actions).__name__} that is no array"
             raise ValueError(f"actions must be ints, one per agent of each copy (shape {self.shape}); got {got}")
+        parts = "" if self._nvec is None else f", {len(self._nvec)}"
         if array.shape != self.shape:
+            each = "one int" if self._nvec is None else f"{len(self._nvec)} ints"
             raise ValueError(
-                f"actions must have shape (num_envs, n_agents) = {self.shape}, one int per agent of each copy; "
-                f"got shape {array.shape}"
+                f"actions must have shape (num_envs, n_agents{parts}) = {self.shape}, {each} per agent of each "
+                f"copy; got shape {array.shape}"
             )
         bad = (array < 0) | (array >= self.sizes)
         if bad.any():
-            env, j = (int(i) for i in np.argwhere(bad)[0])
+            env, j = (int(i) for i in np.argwhere(bad)[0][:2])
+            if self._nvec is not None:
+                space = f"MultiDiscrete([{', '.join(map(str, self._nvec.tolist()))}])"
+                raise ValueError(
+                    f"action {array[env, j].tolist()} for agent {self.agents[j]!r} in env {env} is not in {space}: "
+                    f"give entry i in 0..nvec[i] - 1"
+                )
             n = int(self.sizes[j])
             raise ValueError(
                 f"action {array[env, j]} for agent {self.agents[j]!r} in env {env} is not in Discrete({n}): "

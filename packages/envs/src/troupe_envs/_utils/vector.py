@@ -95,6 +95,10 @@ class TroupeVectorEnv:
             self.single_action_space = _stacked(agent_act, self.n_agents)
             self.action_space = _stacked(self.single_action_space, n)
             self._check = BatchActionChecker(dict.fromkeys(agents, agent_act), n)
+        elif isinstance(agent_act, spaces.MultiDiscrete):  # RWARE with message bits: [move, bit, bit, ...]
+            self.single_action_space = spaces.MultiDiscrete(np.tile(agent_act.nvec, (self.n_agents, 1)))
+            self.action_space = spaces.MultiDiscrete(np.tile(agent_act.nvec, (n, self.n_agents, 1)))
+            self._check = BatchActionChecker(self.agent_action_spaces, n)
         else:
             sizes = np.array([space.n for space in self.agent_action_spaces.values()], np.int64)
             self.single_action_space = spaces.MultiDiscrete(sizes)

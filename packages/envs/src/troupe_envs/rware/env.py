@@ -67,11 +67,6 @@ class RWAREVectorEnv(TroupeVectorEnv):
         task_id: str | None = None,
         seed: int | None = None,
     ) -> None:
-        if config.msg_bits:
-            raise NotImplementedError(
-                f"make_vec: rware's vector env takes no message bits yet (msg_bits={config.msg_bits} makes the "
-                "actions MultiDiscrete); use msg_bits=0, or single envs"
-            )
         game = WarehouseGame(config, num_envs)
         super().__init__(game, render_mode=render_mode, task_id=task_id, seed=seed, config=config)
         self.layout: Layout = game.layout
