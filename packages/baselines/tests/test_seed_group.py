@@ -303,3 +303,16 @@ def test_a_group_resumes_from_the_last_set_that_every_run_has(tmp_path):
         SeedGroup.load_checkpoints(IA2C, [paths[0], chosen[1]], vector(4))
     with pytest.raises(ValueError, match="copies in all; the env has 2"):
         SeedGroup.load_checkpoints(IA2C, chosen, vector(2))
+
+
+@pytest.mark.slow
+def test_a_group_learns_as_its_seeds_alone_do():
+    """In distribution: with LBF's episodes of different lengths the schedule differs a little (documented)."""
+    seeds, steps = [0, 1, 2], 40_000
+    group = SeedGroup(IA2C, troupe_envs.make_vec(TASK, 10 * 3), seeds).learn(steps)
+    alone = [IA2C(troupe_envs.make_vec(TASK, 10), seed=s).learn(steps) for s in seeds]
+    evaluate = lambda m: m.evaluate(troupe_envs.make_vec(TASK, 10), n_episodes=50, seed=7)["mean_return"]  # noqa: E731
+    together, apart = [evaluate(m) for m in group.runs], [evaluate(m) for m in alone]
+    untrained = evaluate(IA2C(troupe_envs.make_vec(TASK, 10), seed=9))
+    assert min(together) > untrained + 0.1 and min(apart) > untrained + 0.1  # both learned
+    assert abs(np.mean(together) - np.mean(apart)) < 0.15, (together, apart)
