@@ -22,6 +22,13 @@ def test_the_check_trains_each_family_on_the_device_and_reports(capsys):
     assert [r.split(" | ")[0][2:] for r in rows[1:]] == ["qmix", "ia2c", "maddpg"]
 
 
+def test_the_check_trains_seed_groups_on_the_device(capsys):
+    args = ["--device", "cpu", "--steps", "200", "--copies", "2", "--algos", "vdn", "ippo", "--seeds", "2"]
+    assert load().main(args) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| ") and "FAILED" not in line]
+    assert [r.split(" | ")[0][2:] for r in rows[1:]] == ["vdn", "ippo"]
+
+
 def test_without_the_device_it_says_so():
     if not th.cuda.is_available():
         assert load().main(["--device", "cuda", "--algos", "qmix"]) == 2
