@@ -55,7 +55,7 @@ from torch import nn
 from troupe_baselines.common.base_class import MultiAgentAlgorithm
 from troupe_baselines.common.callbacks import CheckpointCallback, crossed
 from troupe_baselines.common.config import check_count
-from troupe_baselines.common.env_adapter import VectorAdapter, adapt, check_spaces, is_array_env
+from troupe_baselines.common.env_adapter import VectorAdapter, adapt, check_spaces, env_copies
 from troupe_baselines.common.io import remove_stale_temporaries
 from troupe_baselines.common.off_policy import OffPolicyAlgorithm
 from troupe_baselines.common.records import Episodes, Spaces
@@ -67,13 +67,6 @@ from troupe_baselines.common.value_based import ValueBasedAlgorithm
 from troupe_baselines.ia2c import IA2C
 
 STACKABLE = (ValueBasedAlgorithm, IA2C)  # IA2C's subclasses too: Central-V, IPPO, MAPPO
-
-
-def _reads_state(algorithm: type[MultiAgentAlgorithm]) -> bool:
-    """Whether ``algorithm`` trains on the env's global state (a property on the on-policy classes)."""
-    if issubclass(algorithm, IA2C):
-        return algorithm.critic_sees == "state"
-    return bool(algorithm.uses_state)
 
 
 class SeedGroup:
@@ -100,13 +93,10 @@ class SeedGroup:
                 "MAPPO can): train one seed a process"
             )
         S = len(seeds)
-        if isinstance(env, VectorAdapter):
-            copies = env.n_envs
-        elif is_array_env(env):
-            copies = env.num_envs
-        elif isinstance(env, (list, tuple)):
+        copies = env_copies(env)
+        if copies is None and isinstance(env, (list, tuple)):
             copies = len(env)
-        else:
+        if copies is None:
             raise ValueError(
                 "a seed group trains on every run's copies at once: give troupe_envs.make_vec(task, n_envs * "
                 "len(seeds)), a list of n_envs * len(seeds) env factories, or a VectorAdapter"
@@ -124,7 +114,7 @@ class SeedGroup:
         if S == 1:  # the run alone: its own code, its own numbers
             self.runs = [algorithm(env, seed=seeds[0], episode_limit=episode_limit, **common)]
             return
-        adapter = adapt(env, episode_limit, copies, _reads_state(algorithm), training=True)
+        adapter = adapt(env, episode_limit, copies, algorithm.uses_state, training=True)
         self._assemble(adapter, [algorithm(_spaces=Spaces.of(adapter), seed=seed, **common) for seed in seeds])
 
     def _assemble(self, adapter: VectorAdapter, runs: list[MultiAgentAlgorithm]) -> None:
@@ -167,7 +157,7 @@ class SeedGroup:
         group = cls.__new__(cls)
         group.algorithm, group.seeds, group.per_run = algorithm, seeds, runs[0].config.n_envs
         copies = group.per_run * len(seeds)
-        adapter = adapt(env, runs[0].spaces.episode_limit, copies, _reads_state(algorithm), training=True)
+        adapter = adapt(env, runs[0].spaces.episode_limit, copies, algorithm.uses_state, training=True)
         if adapter.n_envs != copies:
             raise ValueError(f"the group's runs play {copies} copies in all; the env has {adapter.n_envs}")
         check_spaces(runs[0].spaces, adapter, "this group's runs")

@@ -25,7 +25,7 @@ from torch import nn
 
 from troupe_baselines.common import save_util
 from troupe_baselines.common.config import AlgorithmConfig, check_count, check_hyperparameters
-from troupe_baselines.common.env_adapter import VectorAdapter, adapt, check_spaces, is_array_env
+from troupe_baselines.common.env_adapter import VectorAdapter, adapt, check_spaces, env_copies
 from troupe_baselines.common.evaluation import evaluate_episodes
 from troupe_baselines.common.logger import printing_above_bar
 from troupe_baselines.common.observations import pack_observations
@@ -67,7 +67,7 @@ class MultiAgentAlgorithm:
         **hyperparameters: Any,
     ) -> None:
         check_hyperparameters(type(self).__name__, self.config_class, hyperparameters)
-        copies = env.n_envs if isinstance(env, VectorAdapter) else env.num_envs if is_array_env(env) else None
+        copies = env_copies(env)
         if copies is not None:  # a vector env brings its copies: n_envs is their number
             if hyperparameters.setdefault("n_envs", copies) != copies:
                 raise ValueError(

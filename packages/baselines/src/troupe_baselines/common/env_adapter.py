@@ -258,6 +258,13 @@ def is_array_env(env: Any) -> bool:
     return isinstance(getattr(env, "num_envs", None), int) and hasattr(env, "agent_action_space")
 
 
+def env_copies(env: Any) -> int | None:
+    """The copies that a vector env or an adapter brings (``None`` for single envs, factories and lists)."""
+    if isinstance(env, VectorAdapter):
+        return env.n_envs
+    return env.num_envs if is_array_env(env) else None
+
+
 def adapt(env: Any, episode_limit: int | None, n_envs: int, with_state: bool, training: bool) -> VectorAdapter:
     """What a model was given as an adapter: an adapter as it is, a vector env, a list of factories, or one
     factory or env.

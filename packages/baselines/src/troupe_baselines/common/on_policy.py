@@ -56,9 +56,9 @@ class OnPolicyAlgorithm(StochasticPolicyMixin, MultiAgentAlgorithm):
     config_class: type[OnPolicyConfig]
     critic_sees: ClassVar[Literal["observation", "state"]] = "observation"
 
-    @property
-    def uses_state(self) -> bool:  # whether training reads the env's global state
-        return self.critic_sees == "state"
+    def __init_subclass__(cls, **kwargs: object) -> None:
+        super().__init_subclass__(**kwargs)
+        cls.uses_state = cls.critic_sees == "state"  # whether training reads the env's global state
 
     # ------------------------------------------------------------------ setup
     def _build(self) -> None:

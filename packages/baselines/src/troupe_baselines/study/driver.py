@@ -142,7 +142,7 @@ def execute_stage(
     state.save()
     speeds = shipped_speeds()
     queue = deque(units(longest_first(todo, speeds), seed_groups))
-    progress = Progress(len(runs), len(runs) - len(todo), sum(cpu_seconds(r, speeds) for r in todo), log)
+    progress = Progress(len(runs), len(runs) - len(todo), sum(cpu_seconds(r, speeds) for r in todo), log, speeds)
     running = 0
     while queue or running:
         while queue and running < backend.slots:
@@ -186,11 +186,13 @@ class Progress:
     by how long the runs finished so far took against their estimate.
     """
 
-    def __init__(self, total: int, done: int, estimated: float, log: TextIO) -> None:
+    def __init__(
+        self, total: int, done: int, estimated: float, log: TextIO, speeds: dict[tuple[str, str], float]
+    ) -> None:
         self.total, self.done, self.left, self.log = total, done, estimated, log
         self.start, self.steps, self.estimated_done = time.monotonic(), 0, 0.0
         self.running = 0  # units training now
-        self.speeds = shipped_speeds()
+        self.speeds = speeds  # the estimate's, for each run's share of it
 
     def say(self, text: str) -> None:
         print(f"troupe-study: {text}", file=self.log, flush=True)
