@@ -91,16 +91,14 @@ class ForagingGame(BatchedGame):
     def reset(self, envs: np.ndarray, rngs: Sequence[np.random.Generator]) -> None:
         if not len(envs):
             return
-        spawns = [self._spawn(rng) for rng in rngs]
-        pad, slots = self.cells, self.config.max_num_food
-        self.pos[envs] = [s.cells for s in spawns]
-        self.levels[envs] = [s.levels for s in spawns]
-        self.food[envs] = [s.food_cells + [pad] * (slots - len(s.food_cells)) for s in spawns]
+        spawns = self._spawn.many(list(rngs))
+        self.pos[envs] = spawns.cells
+        self.levels[envs] = spawns.levels
+        self.food[envs] = spawns.food_cells
         field = np.zeros((len(envs), self.cells + 1), np.int64)
-        rows = [k for k, s in enumerate(spawns) for _ in s.food_cells]
-        field[rows, [cell for s in spawns for cell in s.food_cells]] = [lv for s in spawns for lv in s.food_levels]
+        field[np.arange(len(envs))[:, None], spawns.food_cells] = spawns.food_levels  # padding: "nowhere", 0
         self.field[envs] = field
-        self.food_spawned[envs] = [sum(s.food_levels) for s in spawns]
+        self.food_spawned[envs] = spawns.food_levels.sum(axis=1)
         self.steps[envs] = 0
         self._placed(envs)
 

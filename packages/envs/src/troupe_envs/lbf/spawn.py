@@ -4,6 +4,14 @@ The draws replay the original ``lbforaging`` v3 reset call for call (through
 :class:`~troupe_envs._utils.draws.Draws`, which gives exactly what the numpy
 calls would), so the same seed gives the original's start.  Each copy of a
 batch spawns from its own generator.
+
+A vector env resets a few dozen copies a step; a Python loop per copy made
+those resets most of the step's time at thousands of copies.  From
+``_BATCH_FROM`` copies on, :meth:`Spawner.many` runs the same draws with numpy
+across the copies (:class:`~troupe_envs._utils.draws.BatchDraws`, each copy
+still on its own generator and word cursor), one round per placement attempt;
+below it, a round's numpy calls cost more than the loop.  Both give the same
+spawns, draw for draw (``tests/test_lbf_spawn.py``).
 """
 
 from __future__ import annotations
@@ -12,10 +20,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from troupe_envs._utils.draws import Draws
+from troupe_envs._utils.draws import BatchDraws, Draws
 from troupe_envs.lbf.config import LBFConfig
 
 _SPAWN_ATTEMPTS = 1000
+_BATCH_FROM = 128  # copies resetting at once from which the numpy rounds beat the loop per copy
 # food blocks its 3x3 block and the cells two away on its row and column (the relation is symmetric)
 _BLOCKED_AROUND = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)] + [(-2, 0), (2, 0), (0, -2), (0, 2)]
 
@@ -27,6 +36,18 @@ class Spawn(NamedTuple):
     levels: list[int]
     food_cells: list[int]
     food_levels: list[int]
+
+
+class Spawns(NamedTuple):
+    """The starts of many episodes as arrays: ``[E, n]`` player cells and levels, ``[E, slots]`` food.
+
+    Food cells are sorted per copy and padded with ``rows * cols`` ("nowhere"), whose level is 0.
+    """
+
+    cells: np.ndarray
+    levels: np.ndarray
+    food_cells: np.ndarray
+    food_levels: np.ndarray
 
 
 class Spawner:
@@ -46,6 +67,10 @@ class Spawner:
             for r in range(rows)
             for c in range(cols)
         ]
+        #: words a spawn usually draws: the two orders, a cell and a level per player and food, rejections
+        self._words = 2 * (self.n + self.count) + 8 * (self.n + self.count)
+        width = max(map(len, self._blocks))  # the same as an array, padded with a column past the field
+        self._block_array = np.array([b + [rows * cols] * (width - len(b)) for b in self._blocks], np.int64)
 
     def __call__(self, rng: np.random.Generator) -> Spawn:
         with Draws(rng) as draw:
@@ -53,6 +78,26 @@ class Spawner:
             food = self._food(draw, cells, levels)
         food.sort()
         return Spawn(cells, levels, [cell for cell, _ in food], [level for _, level in food])
+
+    def many(self, rngs: list[np.random.Generator]) -> Spawns:
+        """One start per generator, as arrays; ``many([rng])`` spawns what ``spawner(rng)`` does."""
+        if len(rngs) >= _BATCH_FROM:
+            with BatchDraws(rngs, self._words) as draw:
+                copies = np.arange(len(rngs))
+                cells, levels = self._players_batch(draw, copies)
+                food_cells, food_levels = self._food_batch(draw, copies, cells, levels)
+            order = np.argsort(food_cells, axis=1)
+            return Spawns(
+                cells, levels, np.take_along_axis(food_cells, order, 1), np.take_along_axis(food_levels, order, 1)
+            )
+        spawns = [self(rng) for rng in rngs]
+        pad = [self.rows * self.cols] * self.count, [0] * self.count
+        return Spawns(
+            np.array([s.cells for s in spawns], np.int64).reshape(-1, self.n),
+            np.array([s.levels for s in spawns], np.int64).reshape(-1, self.n),
+            np.array([(s.food_cells + pad[0])[: self.count] for s in spawns], np.int64).reshape(-1, self.count),
+            np.array([(s.food_levels + pad[1])[: self.count] for s in spawns], np.int64).reshape(-1, self.count),
+        )
 
     def _players(self, draw: Draws) -> tuple[list[int], list[int]]:
         rows, cols, integers = self.rows, self.cols, draw.integers
@@ -93,3 +138,59 @@ class Spawner:
             for other in blocks[cell]:
                 blocked[other] = True
         return food
+
+    # --------------------------------------------------- the same draws across copies
+    def _players_batch(self, draw: BatchDraws, copies: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        rows, cols = self.rows, self.cols
+        perm = draw.permutation(copies, self.n)
+        pmin, pmax = np.array(self._pmin, np.int64), np.array(self._pmax, np.int64)
+        cells = np.full((len(copies), self.n), -1, np.int64)
+        levels = np.zeros((len(copies), self.n), np.int64)
+        for i in range(self.n):
+            todo = copies
+            for _ in range(_SPAWN_ATTEMPTS):
+                cell = draw.integers(todo, 0, rows) * cols
+                cell += draw.integers(todo, 0, cols)
+                free = ~(cells[todo, :i] == cell[:, None]).any(axis=1)
+                placed = todo[free]
+                cells[placed, i] = cell[free]
+                kind = perm[placed, i]
+                levels[placed, i] = draw.integers(placed, pmin[kind], pmax[kind] + 1)
+                todo = todo[~free]
+                if not len(todo):
+                    break
+            else:  # pragma: no cover - config validation leaves room for every player
+                raise RuntimeError("could not place every player; use a larger field")
+        return cells, levels
+
+    def _food_batch(
+        self, draw: BatchDraws, copies: np.ndarray, players: np.ndarray, levels: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        rows, cols, count, size = self.rows, self.cols, self.count, len(copies)
+        if self._fmax is None:
+            fmax = np.repeat(np.sort(levels, axis=1)[:, :3].sum(axis=1, keepdims=True), count, axis=1)
+        else:
+            fmax = np.broadcast_to(np.array(self._fmax, np.int64), (size, count))
+        fmin = fmax if self.force_coop else np.broadcast_to(np.array(self._fmin, np.int64), (size, count))
+        perm = draw.permutation(copies, count)
+        blocked = np.zeros((size, rows * cols + 1), bool)  # the last column takes the padding of the blocks
+        blocked[copies[:, None], players] = True
+        food_cells = np.full((size, count), rows * cols, np.int64)
+        food_levels = np.zeros((size, count), np.int64)
+        placed = np.zeros(size, np.int64)
+        todo = copies if count else copies[:0]
+        for _ in range(_SPAWN_ATTEMPTS):
+            if not len(todo):
+                break
+            cell = draw.integers(todo, 1, rows - 1) * cols
+            cell += draw.integers(todo, 1, cols - 1)
+            free = ~blocked[todo, cell]
+            into, cell = todo[free], cell[free]
+            slot = placed[into]
+            kind = perm[into, slot]
+            food_cells[into, slot] = cell
+            food_levels[into, slot] = draw.integers(into, fmin[into, kind], fmax[into, kind] + 1)
+            blocked[into[:, None], self._block_array[cell]] = True
+            placed[into] += 1
+            todo = todo[placed[todo] < count]
+        return food_cells, food_levels
