@@ -1,22 +1,10 @@
 """The main job of ``make demo`` and the benchmark scripts run end to end."""
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
 
-
-def load(path: Path):
-    spec = importlib.util.spec_from_file_location(path.stem, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_demo_plays_every_benchmark_task_and_writes_frames(tmp_path, capsys):
-    demo = load(ROOT / "examples" / "demo.py")
+def test_demo_plays_every_benchmark_task_and_writes_frames(load_script, tmp_path, capsys):
+    demo = load_script("examples/demo.py")
     demo.main(["--seconds", "0.02", "--out", str(tmp_path)])
     table = capsys.readouterr().out
     expected = demo.benchmark_tasks()
@@ -32,15 +20,15 @@ def test_demo_plays_every_benchmark_task_and_writes_frames(tmp_path, capsys):
         assert frame.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_benchmark_runs_without_the_anchor(capsys):
-    load(ROOT / "benchmarks" / "envs.py").main(["--tasks", "lbf/8x8-2p-3f-v0", "--seconds", "0.05", "--repeats", "1"])
+def test_benchmark_runs_without_the_anchor(load_script, capsys):
+    load_script("benchmarks/envs.py").main(["--tasks", "lbf/8x8-2p-3f-v0", "--seconds", "0.05", "--repeats", "1"])
     line = next(x for x in capsys.readouterr().out.splitlines() if "lbf/8x8-2p-3f-v0" in x)
     cells = [c.strip() for c in line.strip("|").split("|")]
     assert float(cells[1].replace(",", "")) > 0
 
 
-def test_learning_benchmark_re_evaluates_each_seeds_best_model(tmp_path, capsys):
-    learning = load(ROOT / "benchmarks" / "learning.py")
+def test_learning_benchmark_re_evaluates_each_seeds_best_model(load_script, tmp_path, capsys):
+    learning = load_script("benchmarks/learning.py")
     args = ["--algo", "maddpg", "--task", "mpe/spread-v0", "--steps", "400", "--seeds", "0", "--eval-freq", "200"]
     learning.main([*args, "--eval-episodes", "2", "--best-episodes", "3", "--log-dir", str(tmp_path)])
     out = capsys.readouterr().out
@@ -52,8 +40,8 @@ def test_learning_benchmark_re_evaluates_each_seeds_best_model(tmp_path, capsys)
         learning.main([*args, "--best-episodes", "3"])  # nowhere to keep the best models
 
 
-def test_learning_benchmark_trains_the_seeds_together(tmp_path, capsys):
-    learning = load(ROOT / "benchmarks" / "learning.py")
+def test_learning_benchmark_trains_the_seeds_together(load_script, tmp_path, capsys):
+    learning = load_script("benchmarks/learning.py")
     args = ["--algo", "ia2c", "--task", "matrix/climbing-v0", "--steps", "500", "--seeds", "0", "1"]
     learning.main([*args, "--eval-freq", "250", "--eval-episodes", "2", "--together", "--log-dir", str(tmp_path)])
     out = capsys.readouterr().out

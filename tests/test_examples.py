@@ -1,24 +1,15 @@
 """The examples run (tiny budgets) and report what they promise."""
 
-import importlib.util
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def test_train_smaclite_reports_a_win_rate(capsys):
-    spec = importlib.util.spec_from_file_location("train_smaclite", ROOT / "examples" / "train_smaclite.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+def test_train_smaclite_reports_a_win_rate(load_script, capsys):
+    module = load_script("examples/train_smaclite.py")
     result = module.main(["--steps", "200", "--eval-episodes", "2"])
     assert 0.0 <= result["win_rate"] <= 1.0 and 0.0 <= result["mean_return"] <= 20.0
     assert "win rate" in capsys.readouterr().out
 
 
-def test_sb3_ppo_trains_both_algorithms_on_both_tasks(capsys):
-    spec = importlib.util.spec_from_file_location("sb3_ppo", ROOT / "examples" / "sb3_ppo.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+def test_sb3_ppo_trains_both_algorithms_on_both_tasks(load_script, capsys):
+    module = load_script("examples/sb3_ppo.py")
     results = module.main(["--steps", "200", "--copies", "4", "--eval-episodes", "4"])
     assert [(r["task"], r["algo"]) for r in results] == [(t, a) for t in module.TASKS for a in module.ALGOS]
     smaclite = [r for r in results if r["task"].startswith("smaclite")]

@@ -1,34 +1,27 @@
 """benchmarks/gpu_check.py: the device path of every algorithm family, run here on the CPU."""
 
-import importlib.util
-from pathlib import Path
-
+import pytest
 import torch as th
 
-ROOT = Path(__file__).resolve().parents[1]
+
+@pytest.fixture
+def bench(load_script):
+    return load_script("benchmarks/gpu_check.py")
 
 
-def load():
-    spec = importlib.util.spec_from_file_location("gpu_check", ROOT / "benchmarks" / "gpu_check.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_the_check_trains_each_family_on_the_device_and_reports(capsys):
-    module = load()
-    assert module.main(["--device", "cpu", "--steps", "400", "--copies", "4", "--algos", "qmix", "ia2c", "maddpg"]) == 0
+def test_the_check_trains_each_family_on_the_device_and_reports(bench, capsys):
+    assert bench.main(["--device", "cpu", "--steps", "400", "--copies", "4", "--algos", "qmix", "ia2c", "maddpg"]) == 0
     rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| ") and "FAILED" not in line]
     assert [r.split(" | ")[0][2:] for r in rows[1:]] == ["qmix", "ia2c", "maddpg"]
 
 
-def test_the_check_trains_seed_groups_on_the_device(capsys):
+def test_the_check_trains_seed_groups_on_the_device(bench, capsys):
     args = ["--device", "cpu", "--steps", "200", "--copies", "2", "--algos", "vdn", "ippo", "--seeds", "2"]
-    assert load().main(args) == 0
+    assert bench.main(args) == 0
     rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| ") and "FAILED" not in line]
     assert [r.split(" | ")[0][2:] for r in rows[1:]] == ["vdn", "ippo"]
 
 
-def test_without_the_device_it_says_so():
+def test_without_the_device_it_says_so(bench):
     if not th.cuda.is_available():
-        assert load().main(["--device", "cuda", "--algos", "qmix"]) == 2
+        assert bench.main(["--device", "cuda", "--algos", "qmix"]) == 2

@@ -1,15 +1,8 @@
 """benchmarks/seed_groups.py runs both sides and prints a row per task and algorithm (its numbers are measured)."""
 
-import importlib.util
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def test_the_benchmark_prints_a_group_beside_separate_processes(capsys):
-    spec = importlib.util.spec_from_file_location("seed_groups", ROOT / "benchmarks" / "seed_groups.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+def test_the_benchmark_prints_a_group_beside_separate_processes(load_script, capsys):
+    module = load_script("benchmarks/seed_groups.py")
     args = ["--tasks", "matrix/climbing-v0", "--algos", "ia2c", "--seeds", "2", "--steps", "200", "--rounds", "1"]
     module.main([*args, "--group-threads", "1"])
     rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| `matrix")]

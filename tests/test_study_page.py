@@ -5,28 +5,18 @@ Uses the DevTools client of troupe-metrics' own page test (one browser harness i
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
 pytestmark = pytest.mark.slow
-HARNESS = Path(__file__).resolve().parents[1] / "packages/metrics/tests/test_html_report.py"
+HARNESS = "packages/metrics/tests/test_html_report.py"
 
 
-def _harness():
-    spec = importlib.util.spec_from_file_location("metrics_page_harness", HARNESS)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_the_study_page_loads_with_its_sections_figures_and_run_links(tmp_path):
+def test_the_study_page_loads_with_its_sections_figures_and_run_links(load_script, tmp_path):
     from troupe_baselines.study import Study
 
     study = Study.preset("smoke", tasks=["lbf/8x8-2p-3f-v0"], seeds=[0])
     report = study.run(tmp_path / "study", workers=2)
-    facts, events = _harness()._load(report / "index.html", tmp_path / "profile")
+    facts, events = load_script(HARNESS)._load(report / "index.html", tmp_path / "profile")
     headings = facts["headings"]
     for wanted in ("The study", "Table 3 beside the 2020 paper's values", "Failed runs (0)"):
         assert wanted in headings, headings

@@ -1,7 +1,6 @@
 """benchmarks/training_speed.py: without EPyMARL it says so and times ours alone (tiny budget);
 the EPyMARL command names its shipped config and only changes the cadence."""
 
-import importlib.util
 from pathlib import Path
 
 import pytest
@@ -10,12 +9,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture
-def speed(monkeypatch):
+def speed(monkeypatch, load_script):
     monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))  # its table module, as when run as a script
-    spec = importlib.util.spec_from_file_location("training_speed", ROOT / "benchmarks" / "training_speed.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("benchmarks/training_speed.py")
 
 
 def test_without_epymarl_it_says_so_and_times_ours_alone(speed, tmp_path, capsys):
