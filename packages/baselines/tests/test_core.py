@@ -128,6 +128,20 @@ def test_buffer_stores_small_integers_compactly_and_switches_when_needed():
     assert sample.obs.shape == (2, 4, 2, 2) and sample.filled.all()
 
 
+def test_buffer_holds_the_rows_it_needs_doubling_up_to_its_capacity():
+    # MADDPG's 50,000 episodes of a SMAC-lite 3s5z-sized episode: 29 GiB as float32 if held at once
+    big = EpisodeReplayBuffer(50_000, 150, 8, 128, 200, 14)
+    assert big.rows == 64 and big.nbytes < 2**30
+    buf = EpisodeReplayBuffer(100, 3, 2, 2, 4, 3)
+    args = (np.zeros((4, 4)), np.ones((4, 2, 3), bool), np.zeros((3, 2), int), np.ones((3, 2)), np.zeros(3, bool))
+    for k in range(130):
+        buf.add(np.full((4, 2, 2), k + 0.5, np.float32), *args)
+        assert buf.rows == (64 if k < 64 else 100) and buf.size == min(k + 1, 100)
+    # the ring wrapped: slots 0-29 hold episodes 100-129, the rest 30-99; ids and contents moved with the growth
+    assert buf.episode_ids.tolist() == list(range(100, 130)) + list(range(30, 100))
+    np.testing.assert_array_equal(buf.obs[:, 0, 0, 0], np.array(buf.episode_ids, np.float32) + 0.5)
+
+
 def test_buffer_memory_for_lbf():
     model = VDN(small_lbf(), seed=0, buffer_size=50)
     model.learn(600)

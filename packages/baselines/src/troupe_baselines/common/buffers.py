@@ -5,6 +5,13 @@ so far is an integer in that range (LBF and RWARE observations are), and the
 whole buffer switches to ``float32`` the first time one is not, so storage is
 always exact.  Action masks are bit-packed, actions stored as ``uint8``.
 Episodes are padded to ``episode_limit`` with ``filled`` marking real steps.
+
+The arrays hold as many episode rows as have been needed so far, doubling up
+to ``capacity`` (from ``_FIRST_ROWS``), rather than ``capacity`` rows from the
+start: a full-capacity array is virtual memory only until written, but one
+larger than the machine's memory is refused outright (MADDPG's 50,000
+episodes of SMAC-lite 3s5z would be 29 GiB of observations), and a checkpoint
+writes the rows held, not the empty ones.
 """
 
 from __future__ import annotations
@@ -12,6 +19,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+_FIRST_ROWS = 64  # episode rows held at first; doubled when full, up to the capacity
+BUFFER_ARRAYS = (  # what a checkpoint saves
+    "obs",
+    "state",
+    "avail",
+    "actions",
+    "reward",
+    "terminated",
+    "filled",
+    "episode_ids",
+)
 
 
 @dataclass
@@ -45,16 +64,16 @@ class EpisodeReplayBuffer:
         if capacity < 1:
             raise ValueError(f"buffer capacity must be >= 1 episode, got {capacity}")
         self.capacity, self.limit = capacity, episode_limit
-        T = episode_limit
-        self.obs = np.zeros((capacity, T + 1, n_agents, obs_dim), np.uint8)
-        self.state = np.zeros((capacity, T + 1, state_dim), np.uint8)
+        T, rows = episode_limit, min(capacity, _FIRST_ROWS)
+        self.obs = np.zeros((rows, T + 1, n_agents, obs_dim), np.uint8)
+        self.state = np.zeros((rows, T + 1, state_dim), np.uint8)
         self.n_actions = n_actions
-        self.avail = np.zeros((capacity, T + 1, n_agents, (n_actions + 7) // 8), np.uint8)  # bit-packed masks
-        self.actions = np.zeros((capacity, T, n_agents), np.uint8 if n_actions <= 256 else np.int64)
-        self.reward = np.zeros((capacity, T, n_agents), np.float32)
-        self.terminated = np.zeros((capacity, T), bool)
-        self.filled = np.zeros((capacity, T), bool)
-        self.episode_ids = np.full(capacity, -1, np.int64)  # the n-th episode ever added has id n
+        self.avail = np.zeros((rows, T + 1, n_agents, (n_actions + 7) // 8), np.uint8)  # bit-packed masks
+        self.actions = np.zeros((rows, T, n_agents), np.uint8 if n_actions <= 256 else np.int64)
+        self.reward = np.zeros((rows, T, n_agents), np.float32)
+        self.terminated = np.zeros((rows, T), bool)
+        self.filled = np.zeros((rows, T), bool)
+        self.episode_ids = np.full(rows, -1, np.int64)  # the n-th episode ever added has id n
         self.n_added = 0
         self.pos = 0
         self.size = 0
@@ -74,12 +93,27 @@ class EpisodeReplayBuffer:
             setattr(self, name, current)
         current[index, : values.shape[0]] = values
 
+    @property
+    def rows(self) -> int:
+        """Episode rows held now (at most ``capacity``)."""
+        return len(self.episode_ids)
+
+    def _grow(self) -> None:
+        rows = min(self.capacity, 2 * self.rows)
+        for name in BUFFER_ARRAYS:
+            old = getattr(self, name)
+            new = np.full((rows, *old.shape[1:]), -1 if name == "episode_ids" else 0, old.dtype)
+            new[: len(old)] = old
+            setattr(self, name, new)
+
     def add(self, obs, state, avail, actions, reward, terminated) -> None:
         """Add one episode: ``obs``/``state``/``avail`` have ``t + 1`` steps, the others ``t``."""
         t = actions.shape[0]
         if t > self.limit:
             raise ValueError(f"episode of {t} steps is longer than the buffer's episode limit {self.limit}")
         i = self.pos
+        if i == self.rows:
+            self._grow()
         for name in ("obs", "state", "avail", "actions", "reward", "terminated", "filled"):
             getattr(self, name)[i] = 0
         self._store("obs", i, obs)
@@ -126,13 +160,10 @@ class EpisodeReplayBuffer:
 
     @property
     def nbytes(self) -> int:
-        return sum(
-            getattr(self, n).nbytes
-            for n in ("obs", "state", "avail", "actions", "reward", "terminated", "filled", "episode_ids")
-        )
+        return sum(getattr(self, n).nbytes for n in BUFFER_ARRAYS)
 
     def bytes_per_episode(self) -> float:
-        return self.nbytes / self.capacity
+        return self.nbytes / self.rows
 
     def float32_bytes_per_episode(self) -> float:
         """What one episode would take with every array stored as float32 (the usual layout)."""

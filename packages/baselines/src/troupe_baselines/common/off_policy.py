@@ -22,13 +22,11 @@ import numpy as np
 import torch as th
 
 from troupe_baselines.common.base_class import MultiAgentAlgorithm
-from troupe_baselines.common.buffers import EpisodeBatch, EpisodeReplayBuffer
+from troupe_baselines.common.buffers import BUFFER_ARRAYS, EpisodeBatch, EpisodeReplayBuffer
 from troupe_baselines.common.config import AlgorithmConfig, hyperparameter
 from troupe_baselines.common.records import Episodes
 from troupe_baselines.common.target_cache import TargetCache
 from troupe_baselines.common.utils import npz_bytes
-
-BUFFER_ARRAYS = ("obs", "state", "avail", "actions", "reward", "terminated", "filled", "episode_ids")
 
 
 @dataclasses.dataclass
