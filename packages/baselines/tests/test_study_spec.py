@@ -108,6 +108,29 @@ def test_seed_groups_make_a_unit_of_a_configurations_seeds_where_the_algorithm_s
     assert not Study.from_file(_write(GOOD)).spec.seed_groups
 
 
+def test_seed_groups_split_where_their_replay_buffers_would_not_fit(monkeypatch):
+    """Ten QMIX seeds on SMAC-lite 3s5z hold about 3.5 GiB of replay each at capacity: groups of two under 8 GiB."""
+    from troupe_baselines.study import plan as planning
+
+    text = (
+        "name: m\ntasks: [smaclite/3s5z-v0, lbf/8x8-2p-3f-v0]\nalgorithms: [qmix, ia2c]\nseeds: 10\n"
+        "budget: {off_policy: 1000, on_policy: 1000}\n"
+    )
+    runs = Study.from_file(_write(text)).plan()
+    per_seed = planning.replay_bytes("smaclite/3s5z-v0", "qmix", "{}")
+    assert 3 * 2**30 < per_seed < 4 * 2**30  # 5000 episodes of 151 steps, 8 agents x 128 values, float32
+    grouped = planning.units(runs, seed_groups=True)
+    sizes = {(u[0].task, u[0].label): [len(x) for x in grouped if (x[0].task, x[0].label) == (u[0].task, u[0].label)]
+             for u in grouped}  # fmt: skip
+    assert sizes[("smaclite/3s5z-v0", "qmix")] == [2] * 5
+    assert sizes[("lbf/8x8-2p-3f-v0", "qmix")] == [10]  # 50 MiB a seed
+    assert sizes[("smaclite/3s5z-v0", "ia2c")] == [10]  # no replay buffer
+    chunks = [[r.seed for r in u] for u in grouped if u[0].task.startswith("smaclite") and u[0].label == "qmix"]
+    assert chunks == [[0, 1], [2, 3], [4, 5], [6, 7], [8, 9]]  # seeds in order: the same units when resumed
+    monkeypatch.setattr(planning, "GROUP_MEMORY", 2**40)
+    assert max(len(u) for u in planning.units(runs, seed_groups=True)) == 10
+
+
 def test_the_python_api_takes_the_file_keys():
     study = Study(tasks=["lbf/8x8-2p-3f-v0"], algorithms=["iql"], seeds=1, budget={"off_policy": 10, "on_policy": 10})
     (run,) = study.plan()

@@ -11,6 +11,8 @@ study folder (``runs/`` for the final stage, ``search/`` for the search).
 from __future__ import annotations
 
 import dataclasses
+import functools
+import json
 from typing import Any
 
 from troupe_baselines.study.configs import resolve
@@ -112,9 +114,15 @@ def final_runs(spec: StudySpec, selected: dict[tuple[str, str], tuple[str, dict]
 Unit = tuple[PlannedRun, ...]  # what one worker trains: one run, or the seeds of a seed group
 
 
+#: at most this much replay memory per seed group (its runs' buffers at capacity, as float32): a group of ten
+#: QMIX seeds on SMAC-lite 3s5z would hold 37 GB, so its seeds train in groups of two
+GROUP_MEMORY = 8 * 2**30
+
+
 def units(runs: list[PlannedRun], seed_groups: bool) -> list[Unit]:
     """``runs`` as work units in their order: with ``seed_groups`` the seeds of a (stage, task, algorithm,
-    config) whose algorithm stacks (:class:`~troupe_baselines.SeedGroup`) as one unit, at its first run's place."""
+    config) whose algorithm stacks (:class:`~troupe_baselines.SeedGroup`) as one unit, at its first run's place,
+    in as many units as keep each under :data:`GROUP_MEMORY` of replay buffers (seeds in order)."""
     from troupe_baselines import ALGORITHMS
     from troupe_baselines.seed_group import STACKABLE
 
@@ -123,7 +131,31 @@ def units(runs: list[PlannedRun], seed_groups: bool) -> list[Unit]:
         together = seed_groups and issubclass(ALGORITHMS[run.algorithm], STACKABLE)
         key = (run.stage, run.task, run.label, run.config) if together else (run.run_id,)
         out.setdefault(key, []).append(run)
-    return [tuple(group) for group in out.values()]
+    result: list[Unit] = []
+    for group in out.values():
+        first = group[0]
+        per_run = replay_bytes(first.task, first.algorithm, json.dumps(first.hyperparameters, sort_keys=True))
+        size = max(1, GROUP_MEMORY // per_run) if per_run and len(group) > 1 else len(group)
+        result += [tuple(group[i : i + size]) for i in range(0, len(group), size)]
+    return result
+
+
+@functools.cache
+def replay_bytes(task: str, algorithm: str, hyperparameters_json: str) -> int:
+    """An off-policy run's replay buffer at its capacity, observations and states as float32 (the most it
+    takes; LBF's and RWARE's small integers take a quarter); 0 for the algorithms without one."""
+    from troupe_baselines import ALGORITHMS
+    from troupe_baselines.cli_input import make_env_factory
+    from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter
+    from troupe_baselines.common.off_policy import OffPolicyConfig
+
+    config = ALGORITHMS[algorithm].config_class(**json.loads(hyperparameters_json))
+    if not isinstance(config, OffPolicyConfig):
+        return 0
+    env = MultiAgentEnvAdapter(make_env_factory(task)(), with_state=False)
+    steps, agents = env.episode_limit, env.n_agents
+    observed = 4 * (steps + 1) * (agents * env.obs_dim + env.state_dim) + (steps + 1) * agents * -(-env.n_actions // 8)
+    return config.buffer_size * (observed + steps * (5 * agents + 2) + 8)
 
 
 def longest_first(runs: list[PlannedRun], speeds: dict[tuple[str, str], float]) -> list[PlannedRun]:
