@@ -131,6 +131,20 @@ def test_seed_groups_split_where_their_replay_buffers_would_not_fit(monkeypatch)
     assert max(len(u) for u in planning.units(runs, seed_groups=True)) == 10
 
 
+def test_a_dry_run_times_groups_the_size_of_the_studys_units(monkeypatch, capsys):
+    from troupe_baselines.study import dry_run
+    from troupe_baselines.study import plan as planning
+
+    timed = {}
+    monkeypatch.setattr(dry_run, "measure", lambda algo, task, steps, hyper, seeds: timed.setdefault(algo, seeds))
+    per_seed = planning.replay_bytes("lbf/8x8-2p-3f-v0", "vdn", "{}")
+    monkeypatch.setattr(planning, "GROUP_MEMORY", 2 * per_seed)  # VDN's three seeds: a group of two, then one
+    text = "name: g\ntasks: [lbf/8x8-2p-3f-v0]\nalgorithms: [vdn, ia2c]\nseeds: 3\nseed_groups: true\n"
+    study = str(_write(text + "budget: {off_policy: 1000, on_policy: 1000}\n"))
+    assert main(["run", study, "--dry-run", "--measure", "9"]) == 0
+    assert timed["vdn"] == 2 and timed["ia2c"] == 3
+
+
 def test_the_python_api_takes_the_file_keys():
     study = Study(tasks=["lbf/8x8-2p-3f-v0"], algorithms=["iql"], seeds=1, budget={"off_policy": 10, "on_policy": 10})
     (run,) = study.plan()
@@ -159,7 +173,7 @@ def test_a_dry_run_with_seed_groups_times_the_groups_here(capsys):
     assert main(args) == 0
     out = capsys.readouterr().out
     assert "measured vdn on lbf/8x8-2p-3f-v0:" in out and "measured ia2c on lbf/8x8-2p-3f-v0:" in out
-    assert "timed here, seed groups of 2 seeds where the algorithm stacks" in out
+    assert "timed here, seed groups of up to 2 seeds where the algorithm stacks" in out
     assert main(["run", "--preset", "smoke", "--dry-run", "--seed-groups"]) == 0
     assert "with seed groups, --measure STEPS times the groups" in capsys.readouterr().out
 

@@ -10,14 +10,20 @@ from troupe_baselines.study.spec import family_of
 
 def measured_speeds(study: Any, steps: int) -> dict[tuple[str, str], float]:
     """Speeds timed here: each (algorithm, family) of the plan, its first configuration, ``steps`` steps (per run;
-    in a study with seed groups, a group of the study's seeds: the steps of all its runs per second)."""
+    in a study with seed groups, a group the size of the plan's units of that algorithm on the task timed: the
+    steps of all its runs per second)."""
+    from troupe_baselines.study.plan import units
+
+    plan_units = units(study.plan(), study.spec.seed_groups)
+    size = {(u[0].algorithm, u[0].task): len(u) for u in reversed(plan_units)}  # each pair's first unit
     seen: dict[tuple[str, str], float] = {}
-    seeds = len(study.spec.seeds) if study.spec.seed_groups else 1
-    for run in study.plan():
+    for unit in plan_units:
+        run = unit[0]
         family = family_of(run.task)
         key = (run.algorithm, family)
         if key not in seen:
             task = SPEED_TASKS.get(family, run.task)
+            seeds = size.get((run.algorithm, task), len(unit))
             seen[key] = measure(run.algorithm, task, steps, run.hyperparameters, seeds)
             print(f"measured {run.algorithm} on {task}: {seen[key]:,.0f} steps/s", flush=True)
     return seen
@@ -51,7 +57,8 @@ def print_dry_run(study: Any, measure_steps: int | None, workers: int | None) ->
     )
     if spec.seed_groups:
         source += (
-            f", seed groups of {len(spec.seeds)} seeds where the algorithm stacks"
+            f", seed groups of up to {len(spec.seeds)} seeds where the algorithm stacks (smaller where the replay "
+            "buffers would not fit)"
             if measure_steps
             else " (of runs alone: with seed groups, --measure STEPS times the groups)"
         )
