@@ -145,6 +145,22 @@ def test_a_dry_run_times_groups_the_size_of_the_studys_units(monkeypatch, capsys
     assert timed["vdn"] == 2 and timed["ia2c"] == 3
 
 
+def test_a_dry_run_names_the_unit_with_the_most_replay_memory_and_warns_past_the_machine(capsys, monkeypatch):
+    import os
+
+    pages = {"SC_PAGE_SIZE": 4096, "SC_PHYS_PAGES": 24 * 2**30 // 4096}  # a 24 GiB machine
+    monkeypatch.setattr(os, "sysconf", lambda name: pages[name])
+    assert main(["run", "--preset", "smoke", "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "replay memory: up to 2 MiB in one unit (vdn on lbf/" in out and "smaller" not in out  # buffer_size 200
+    assert (
+        main(["run", "--preset", "paper-2020", "--dry-run", "--tasks", "smaclite/1c3s5z-v0", "--algos", "maddpg"]) == 0
+    )
+    out = capsys.readouterr().out  # 50,000 episodes of 181 steps x 9 agents x 162 values
+    assert "replay memory: up to 58.8 GiB in one unit (maddpg on smaclite/1c3s5z-v0;" in out
+    assert "give that algorithm a smaller buffer_size" in out
+
+
 def test_the_python_api_takes_the_file_keys():
     study = Study(tasks=["lbf/8x8-2p-3f-v0"], algorithms=["iql"], seeds=1, budget={"off_policy": 10, "on_policy": 10})
     (run,) = study.plan()

@@ -63,4 +63,34 @@ def print_dry_run(study: Any, measure_steps: int | None, workers: int | None) ->
             else " (of runs alone: with seed groups, --measure STEPS times the groups)"
         )
     print(f"speeds: {source}; re-evaluations not counted")
+    print(replay_memory_line(plan, spec.seed_groups, cores))
     return totals
+
+
+def replay_memory_line(plan: list[Any], seed_groups: bool, workers: int) -> str:
+    """The most replay memory a unit of the plan may hold (its buffers at capacity), and ``workers`` of them
+    beside this machine's memory."""
+    import json
+    import os
+
+    from troupe_baselines.study.plan import replay_bytes, units
+
+    largest, where = 0, ""
+    for unit in units(plan, seed_groups):
+        run = unit[0]
+        held = len(unit) * replay_bytes(run.task, run.algorithm, json.dumps(run.hyperparameters, sort_keys=True))
+        if held > largest:
+            largest, where = held, f"{run.label} on {run.task}" + (f", {len(unit)} seeds" if len(unit) > 1 else "")
+    if not largest:
+        return "replay memory: none (no off-policy runs)"
+    size = f"{largest / 2**30:,.1f} GiB" if largest >= 2**30 else f"{largest / 2**20:,.0f} MiB"
+    line = f"replay memory: up to {size} in one unit ({where}; float32 at capacity)"
+    machine = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") if hasattr(os, "sysconf") else 0
+    if machine and largest > 0.8 * machine:
+        line += f", more than this machine's {machine / 2**30:,.0f} GiB: give that algorithm a smaller buffer_size"
+    elif machine and workers * largest > 0.8 * machine:
+        line += (
+            f"; {workers} such units at once may need {workers * largest / 2**30:,.0f} GiB of this machine's "
+            f"{machine / 2**30:,.0f}: run fewer --workers, or give that algorithm a smaller buffer_size"
+        )
+    return line
