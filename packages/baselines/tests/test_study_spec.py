@@ -117,7 +117,7 @@ def test_seed_groups_split_where_their_replay_buffers_would_not_fit(monkeypatch)
         "budget: {off_policy: 1000, on_policy: 1000}\n"
     )
     runs = Study.from_file(_write(text)).plan()
-    per_seed = planning.replay_bytes("smaclite/3s5z-v0", "qmix", "{}")
+    per_seed = planning.replay_bytes(next(r for r in runs if r.task.startswith("smaclite") and r.label == "qmix"))
     assert 3 * 2**30 < per_seed < 4 * 2**30  # 5000 episodes of 151 steps, 8 agents x 128 values, float32
     grouped = planning.units(runs, seed_groups=True)
     sizes = {(u[0].task, u[0].label): [len(x) for x in grouped if (x[0].task, x[0].label) == (u[0].task, u[0].label)]
@@ -137,10 +137,10 @@ def test_a_dry_run_times_groups_the_size_of_the_studys_units(monkeypatch, capsys
 
     timed = {}
     monkeypatch.setattr(dry_run, "measure", lambda algo, task, steps, hyper, seeds: timed.setdefault(algo, seeds))
-    per_seed = planning.replay_bytes("lbf/8x8-2p-3f-v0", "vdn", "{}")
-    monkeypatch.setattr(planning, "GROUP_MEMORY", 2 * per_seed)  # VDN's three seeds: a group of two, then one
     text = "name: g\ntasks: [lbf/8x8-2p-3f-v0]\nalgorithms: [vdn, ia2c]\nseeds: 3\nseed_groups: true\n"
     study = str(_write(text + "budget: {off_policy: 1000, on_policy: 1000}\n"))
+    per_seed = planning.replay_bytes(next(r for r in Study.from_file(study).plan() if r.label == "vdn"))
+    monkeypatch.setattr(planning, "GROUP_MEMORY", 2 * per_seed)  # VDN's three seeds: a group of two, then one
     assert main(["run", study, "--dry-run", "--measure", "9"]) == 0
     assert timed["vdn"] == 2 and timed["ia2c"] == 3
 

@@ -162,6 +162,14 @@ class EpisodeReplayBuffer:
     def nbytes(self) -> int:
         return sum(getattr(self, n).nbytes for n in BUFFER_ARRAYS)
 
+    @staticmethod
+    def widest_episode_bytes(episode_limit: int, n_agents: int, obs_dim: int, state_dim: int, n_actions: int) -> int:
+        """One episode row once observations and states are float32 (the most it takes): masks bit-packed,
+        actions ``uint8``, rewards ``float32``, the two flags and the id."""
+        steps = episode_limit
+        observed = 4 * (steps + 1) * (n_agents * obs_dim + state_dim) + (steps + 1) * n_agents * -(-n_actions // 8)
+        return observed + steps * (5 * n_agents + 2) + 8
+
     def bytes_per_episode(self) -> float:
         return self.nbytes / self.rows
 

@@ -2,19 +2,18 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 from troupe_baselines.study.estimate import SPEED_TASKS, measure, shipped_speeds, summary
+from troupe_baselines.study.plan import Unit, replay_bytes, units
 from troupe_baselines.study.spec import family_of
 
 
-def measured_speeds(study: Any, steps: int) -> dict[tuple[str, str], float]:
-    """Speeds timed here: each (algorithm, family) of the plan, its first configuration, ``steps`` steps (per run;
-    in a study with seed groups, a group the size of the plan's units of that algorithm on the task timed: the
-    steps of all its runs per second)."""
-    from troupe_baselines.study.plan import units
-
-    plan_units = units(study.plan(), study.spec.seed_groups)
+def measured_speeds(plan_units: list[Unit], steps: int) -> dict[tuple[str, str], float]:
+    """Speeds timed here: each (algorithm, family) of the plan's units, its first configuration, ``steps`` steps
+    (per run; with seed groups, a group the size of the units of that algorithm on the task timed: the steps of
+    all its runs per second)."""
     size = {(u[0].algorithm, u[0].task): len(u) for u in reversed(plan_units)}  # each pair's first unit
     seen: dict[tuple[str, str], float] = {}
     for unit in plan_units:
@@ -33,10 +32,11 @@ def print_dry_run(study: Any, measure_steps: int | None, workers: int | None) ->
     """Print the plan's size and cost per (stage, family, algorithm) and in all; returns the totals."""
     from troupe_baselines.study.backends import default_workers
 
+    plan = study.plan()
+    plan_units = units(plan, study.spec.seed_groups)
     speeds = shipped_speeds()
     if measure_steps:
-        speeds.update(measured_speeds(study, measure_steps))
-    plan = study.plan()
+        speeds.update(measured_speeds(plan_units, measure_steps))
     totals = summary(plan, speeds)
     spec = study.spec
     print(
@@ -63,22 +63,17 @@ def print_dry_run(study: Any, measure_steps: int | None, workers: int | None) ->
             else " (of runs alone: with seed groups, --measure STEPS times the groups)"
         )
     print(f"speeds: {source}; re-evaluations not counted")
-    print(replay_memory_line(plan, spec.seed_groups, cores))
+    print(replay_memory_line(plan_units, cores))
     return totals
 
 
-def replay_memory_line(plan: list[Any], seed_groups: bool, workers: int) -> str:
+def replay_memory_line(plan_units: list[Unit], workers: int) -> str:
     """The most replay memory a unit of the plan may hold (its buffers at capacity), and ``workers`` of them
     beside this machine's memory."""
-    import json
-    import os
-
-    from troupe_baselines.study.plan import replay_bytes, units
-
     largest, where = 0, ""
-    for unit in units(plan, seed_groups):
+    for unit in plan_units:
         run = unit[0]
-        held = len(unit) * replay_bytes(run.task, run.algorithm, json.dumps(run.hyperparameters, sort_keys=True))
+        held = len(unit) * replay_bytes(run)
         if held > largest:
             largest, where = held, f"{run.label} on {run.task}" + (f", {len(unit)} seeds" if len(unit) > 1 else "")
     if not largest:

@@ -133,19 +133,23 @@ def units(runs: list[PlannedRun], seed_groups: bool) -> list[Unit]:
         out.setdefault(key, []).append(run)
     result: list[Unit] = []
     for group in out.values():
-        first = group[0]
-        per_run = replay_bytes(first.task, first.algorithm, json.dumps(first.hyperparameters, sort_keys=True))
-        size = max(1, GROUP_MEMORY // per_run) if per_run and len(group) > 1 else len(group)
+        per_run = replay_bytes(group[0]) if len(group) > 1 else 0
+        size = max(1, GROUP_MEMORY // per_run) if per_run else len(group)
         result += [tuple(group[i : i + size]) for i in range(0, len(group), size)]
     return result
 
 
-@functools.cache
-def replay_bytes(task: str, algorithm: str, hyperparameters_json: str) -> int:
+def replay_bytes(run: PlannedRun) -> int:
     """An off-policy run's replay buffer at its capacity, observations and states as float32 (the most it
     takes; LBF's and RWARE's small integers take a quarter); 0 for the algorithms without one."""
+    return _replay_bytes(run.task, run.algorithm, json.dumps(run.hyperparameters, sort_keys=True))
+
+
+@functools.cache
+def _replay_bytes(task: str, algorithm: str, hyperparameters_json: str) -> int:
     from troupe_baselines import ALGORITHMS
     from troupe_baselines.cli_input import make_env_factory
+    from troupe_baselines.common.buffers import EpisodeReplayBuffer
     from troupe_baselines.common.env_adapter import MultiAgentEnvAdapter
     from troupe_baselines.common.off_policy import OffPolicyConfig
 
@@ -153,9 +157,10 @@ def replay_bytes(task: str, algorithm: str, hyperparameters_json: str) -> int:
     if not isinstance(config, OffPolicyConfig):
         return 0
     env = MultiAgentEnvAdapter(make_env_factory(task)(), with_state=False)
-    steps, agents = env.episode_limit, env.n_agents
-    observed = 4 * (steps + 1) * (agents * env.obs_dim + env.state_dim) + (steps + 1) * agents * -(-env.n_actions // 8)
-    return config.buffer_size * (observed + steps * (5 * agents + 2) + 8)
+    row = EpisodeReplayBuffer.widest_episode_bytes(
+        env.episode_limit, env.n_agents, env.obs_dim, env.state_dim, env.n_actions
+    )
+    return config.buffer_size * row
 
 
 def longest_first(runs: list[PlannedRun], speeds: dict[tuple[str, str], float]) -> list[PlannedRun]:

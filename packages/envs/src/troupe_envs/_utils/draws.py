@@ -20,6 +20,7 @@ PCG64 and PCG64DXSM (numpy's and Gymnasium's defaults) are read through
 from __future__ import annotations
 
 from types import TracebackType
+from typing import TypeVar
 
 import numpy as np
 
@@ -28,7 +29,25 @@ _MASK32 = 0xFFFFFFFF
 _RAW_SPLIT = (np.random.PCG64, np.random.PCG64DXSM)  # advance() can rewind what was read ahead
 
 
-class Draws:
+_B = TypeVar("_B", bound="_Block")
+
+
+class _Block:
+    """``with ...:`` closes the block on the way out, leaving the generators as numpy's calls would."""
+
+    def __enter__(self: _B) -> _B:
+        return self
+
+    def __exit__(
+        self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        raise NotImplementedError
+
+
+class Draws(_Block):
     """``with Draws(rng) as draw:`` then ``draw.integers(low, high)`` and ``draw.permutation(n)``.
 
     Each call returns what the same call on ``rng`` would; leaving the block
@@ -48,14 +67,6 @@ class Draws:
         self._buffered = len(self._words)
         self._outputs = 0  # 64-bit outputs read ahead (PCG64)
         self._used = 0
-
-    def __enter__(self) -> Draws:
-        return self
-
-    def __exit__(
-        self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None
-    ) -> None:
-        self.close()
 
     def _read(self, outputs: int = _BLOCK) -> np.ndarray:
         """The next ``2 * outputs`` words of the generator, read ahead (``uint32``)."""
@@ -121,7 +132,7 @@ class Draws:
             self._rng.random(dtype=np.float32)
 
 
-class BatchDraws:
+class BatchDraws(_Block):
     """The draws of many generators at once: row ``k`` of every call is what ``Draws(rngs[k])`` gives.
 
     ``with BatchDraws(rngs) as draw:`` then ``draw.integers(rows, low, high)``
@@ -146,14 +157,6 @@ class BatchDraws:
         self._first = np.array([1 - one._buffered for one in self._draws], np.int64)
         self._cursor = self._first.copy()
         self._avail = np.full(len(rngs), self._words.shape[1], np.int64)
-
-    def __enter__(self) -> BatchDraws:
-        return self
-
-    def __exit__(
-        self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None
-    ) -> None:
-        self.close()
 
     def _take(self, rows: np.ndarray) -> np.ndarray:
         """The next word of each generator in ``rows`` (as ``uint64``)."""

@@ -67,8 +67,8 @@ class Spawner:
             for r in range(rows)
             for c in range(cols)
         ]
-        #: words a spawn usually draws: the two orders, a cell and a level per player and food, rejections
-        self._words = 2 * (self.n + self.count) + 8 * (self.n + self.count)
+        #: words to read ahead for a spawn: the two orders, a cell and a level per player and food, retries
+        self._words = 10 * (self.n + self.count)
         width = max(map(len, self._blocks))  # the same as an array, padded with a column past the field
         self._block_array = np.array([b + [rows * cols] * (width - len(b)) for b in self._blocks], np.int64)
 
@@ -91,12 +91,14 @@ class Spawner:
                 cells, levels, np.take_along_axis(food_cells, order, 1), np.take_along_axis(food_levels, order, 1)
             )
         spawns = [self(rng) for rng in rngs]
-        pad = [self.rows * self.cols] * self.count, [0] * self.count
+        food_cells = np.full((len(spawns), self.count), self.rows * self.cols, np.int64)
+        food_levels = np.zeros((len(spawns), self.count), np.int64)
+        for k, spawn in enumerate(spawns):
+            food_cells[k, : len(spawn.food_cells)] = spawn.food_cells
+            food_levels[k, : len(spawn.food_levels)] = spawn.food_levels
+        cells = np.array([s.cells for s in spawns], np.int64).reshape(-1, self.n)
         return Spawns(
-            np.array([s.cells for s in spawns], np.int64).reshape(-1, self.n),
-            np.array([s.levels for s in spawns], np.int64).reshape(-1, self.n),
-            np.array([(s.food_cells + pad[0])[: self.count] for s in spawns], np.int64).reshape(-1, self.count),
-            np.array([(s.food_levels + pad[1])[: self.count] for s in spawns], np.int64).reshape(-1, self.count),
+            cells, np.array([s.levels for s in spawns], np.int64).reshape(-1, self.n), food_cells, food_levels
         )
 
     def _players(self, draw: Draws) -> tuple[list[int], list[int]]:
