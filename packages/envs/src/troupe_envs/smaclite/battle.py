@@ -69,6 +69,7 @@ class Battle:
         self.biological = np.array(["biological" in t.attributes for t in types])
         self.line_splash = np.array([t.splash == "line" for t in types])
         self.burst = np.array([t.splash == "burst" for t in types])
+        self.any_splash = bool((self.line_splash | self.burst).any())
         bonus_vs = np.array([[bool(a.bonus_vs) and a.bonus_vs in b.attributes for b in types] for a in types])
         self.hit_damage = self.damage[:, None] + self.bonus[:, None] * bonus_vs  # [attacker, target]
         self.opponent = self.team[:, None] != self.team[None, :]
@@ -118,6 +119,7 @@ class Battle:
         self.target = np.full((E, U), -1)
         self.point = np.zeros((E, 2, U))  # where a MOVE or ATTACK_MOVE goes
         self.solid_pairs = np.zeros((E, U, U), bool)  # distinct live ground units (the ones that collide)
+        self._solid_stale = np.zeros(E, bool)  # the copies with deaths since :attr:`solid_pairs` was worked out
         self.overlapping = np.ones(E, bool)
         #: game time in seconds, shared by the copies (only differences matter: shields' regeneration)
         self.clock = 0.0
@@ -152,11 +154,12 @@ class Battle:
         self.alive[copies, units] = False
         self.command[copies, units] = DEAD
         self.target[copies, units] = -1
-        self.update_solid(np.unique(copies))
+        self._solid_stale[copies] = True
         self._stale[copies] = True
 
     def update_solid(self, envs: np.ndarray) -> None:
         """The colliding pairs of copies ``envs`` (after deaths)."""
+        self._solid_stale[envs] = False
         solid = self.alive[envs] & ~self.flying
         pairs = solid[:, :, None] & solid[:, None, :]
         pairs[:, self._unit_rows, self._unit_rows] = False
@@ -190,9 +193,10 @@ class Battle:
         """The positions as ``[copy, unit, (x, y)]`` (a view of :attr:`xy`)."""
         return self.xy.transpose(0, 2, 1)
 
-    def measure(self, envs: Envs = ALL) -> None:
+    def measure(self, envs: Envs = ALL) -> tuple[np.ndarray, np.ndarray]:
         """Pairwise offsets ``diff`` ``[copy, axis, i, j]`` (from unit i to unit j) and centre distances ``dist``
-        of copies ``envs``' current positions, kept until units move (float32: the batch's largest arrays)."""
+        of copies ``envs``' current positions, kept until units move (float32: the batch's largest arrays);
+        returns copies ``envs``' two arrays."""
         xy = self.xy[envs].astype(np.float32)
         diff = xy[:, :, None, :] - xy[:, :, :, None]
         diff[:, 0] += self._tie
@@ -202,6 +206,7 @@ class Battle:
             self.diff, self.dist = diff, dist
         else:
             self.diff[envs], self.dist[envs] = diff, dist
+        return diff, dist
 
     def _tick(self, counter: np.ndarray) -> None:
         """One tick of every copy: targets, volleys and heals, steps, collisions, cooldowns and regeneration."""
@@ -220,12 +225,14 @@ class Battle:
             combat.fire(self, ready, counter)
         # where each unit walks this tick: after its target until in range, or to its point
         command = self.command  # the fallen are DEAD now
+        if np.count_nonzero(self._solid_stale):
+            self.update_solid(np.flatnonzero(self._solid_stale))
         chase = (has & _CHASES[command]) > in_range
         walking = (chase | (_TO_POINT[command] > has)) & self.mobile
         if np.count_nonzero(walking):
             goal = np.where(chase[:, None], self.xy.take(self._planes + t[:, None]), self.point)
             delta = goal - self.xy
-            length = np.hypot(delta[:, 0], delta[:, 1])
+            length = np.sqrt(np.einsum("eki,eki->ei", delta, delta))
             room = np.where(chase, edge_t - self.weapon_range + 1e-3, length)
             stride = self.speed * DT
             step = np.minimum(np.maximum(room, 0.0), stride) * walking
@@ -265,8 +272,9 @@ class Battle:
             valid &= ~self.healer[:, None] | (self.hp < self.hp_max)[:, None, :]
         has = target >= 0
         keep = valid.take(self.pair_base + np.maximum(target, 0)) & has
-        nearest = np.where(valid, self.dist, np.inf).argmin(axis=2)
-        seek = np.logical_or.reduce(valid, axis=2) & _SEEKS[command]
+        with np.errstate(divide="ignore"):  # the distances (all > 0) where valid, inf elsewhere
+            nearest = np.divide(self.dist, valid).argmin(axis=2)
+        seek = valid.take(self.pair_base + nearest) & _SEEKS[command]  # the nearest is valid when any is
         dropped = has > keep
         if np.count_nonzero(dropped):
             idle = dropped & _ORDERED[command]

@@ -62,20 +62,23 @@ def _shoot(b: Battle, copies: np.ndarray, shooter: np.ndarray) -> None:
         copies, shooter, target = copies[ok], shooter[ok], target[ok]
         if not copies.size:
             return
-    rows = np.arange(copies.size)
-    victims = np.zeros((copies.size, b.n_units), bool)
-    victims[rows, target] = True
     line, burst = b.line_splash[shooter], b.burst[shooter]
-    if line.any():
-        victims[line] |= _on_the_line(b, copies[line], shooter[line], target[line])
-    if burst.any():
-        c, a = copies[burst], shooter[burst]
-        xy = b.xy[c]
-        reach = np.hypot(*(xy - xy[np.arange(c.size), :, a][:, :, None]).transpose(1, 0, 2)) - b.radius
-        victims[burst] = b.opponent[a] & b.alive[c] & (reach <= b.splash_radius[a][:, None])
-    damage(b, copies, shooter, victims)
-    if burst.any():
-        b.kill(copies[burst], shooter[burst])
+    if not (b.any_splash and (line.any() or burst.any())):
+        _hit(b, copies, shooter, target)
+    else:
+        rows = np.arange(copies.size)
+        victims = np.zeros((copies.size, b.n_units), bool)
+        victims[rows, target] = True
+        if line.any():
+            victims[line] |= _on_the_line(b, copies[line], shooter[line], target[line])
+        if burst.any():
+            c, a = copies[burst], shooter[burst]
+            xy = b.xy[c]
+            reach = np.hypot(*(xy - xy[np.arange(c.size), :, a][:, :, None]).transpose(1, 0, 2)) - b.radius
+            victims[burst] = b.opponent[a] & b.alive[c] & (reach <= b.splash_radius[a][:, None])
+        damage(b, copies, shooter, victims)
+        if burst.any():
+            b.kill(copies[burst], shooter[burst])
     b.cooldown[copies, shooter] = b.cooldown_max[shooter]
 
 
@@ -110,6 +113,26 @@ def damage(b: Battle, copies: np.ndarray, attacker: np.ndarray, victims: np.ndar
     if dead.any():
         k, unit = np.nonzero(dead)
         b.kill(copies[k], unit)
+
+
+def _hit(b: Battle, copies: np.ndarray, attacker: np.ndarray, target: np.ndarray) -> None:
+    """:func:`damage` for volleys without splash: unit ``attacker[k]`` of copy ``copies[k]`` hits ``target[k]``
+    alone (the same arithmetic, one number per volley instead of a row over the units)."""
+    per_hit = b.hit_damage[attacker, target]
+    shield, hp = b.shield[copies, target], b.hp[copies, target]
+    armor = b.armor[target]
+    volleys = b.attacks[attacker]
+    for n in range(int(volleys.max())):
+        hit = per_hit if n == 0 else per_hit * (volleys > n)
+        absorbed = np.minimum(shield, hit)
+        shield -= absorbed
+        rest = hit - absorbed
+        hp -= np.where(rest > 0, np.maximum(rest - armor, np.where(absorbed == 0, 0.5, 0.0)), 0.0)
+    b.shield[copies, target], b.hp[copies, target] = shield, hp
+    b.last_hit[copies, target] = b.clock
+    dead = hp <= 0
+    if dead.any():
+        b.kill(copies[dead], target[dead])
 
 
 def heal(b: Battle, healing: np.ndarray) -> None:

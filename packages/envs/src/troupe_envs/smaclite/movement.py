@@ -109,7 +109,9 @@ class Terrain:
         field = self.clearance
         col = np.minimum((x * FIELD_RES).astype(np.int64), field.shape[1] - 1)
         row = np.minimum((y * FIELD_RES).astype(np.int64), field.shape[0] - 1)
-        return (field[row, col] >= self.radius) | self.flying
+        row *= field.shape[1]
+        row += col
+        return (field.take(row) >= self.radius) | self.flying
 
 
 def slide(b: Battle, step: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -132,7 +134,7 @@ def slide(b: Battle, step: np.ndarray, target: np.ndarray) -> np.ndarray:
         return step
     blocking.reshape(-1)[b.pair_base + np.maximum(target, 0)] &= target < 0
     towards = np.einsum("eij,ekij->eki", blocking / dist, b.diff).astype(np.float64)
-    towards /= np.maximum(np.hypot(towards[:, 0], towards[:, 1]), 1e-9)[:, None]
+    towards /= np.maximum(np.sqrt(np.einsum("eki,eki->ei", towards, towards)), 1e-9)[:, None]
     into = np.maximum(np.einsum("eki,eki->ei", step, towards), 0.0)
     step -= into[:, None] * towards
     return step
@@ -146,24 +148,19 @@ def move(b: Battle, step: np.ndarray | None) -> None:
     """
     if step is not None:
         np.copyto(b.xy, b.terrain.place(b.xy, b.xy + step))
-    b.measure()
-    moved, depth = _push(b, ALL)
+    moved, depth = _push(b, ALL, *b.measure())
     for _ in range(MAX_PASSES - 1):
         crowded = moved[depth > CROWDED]  # another pass where a crowd remains
         if not crowded.size:
             return
-        b.measure(crowded)
-        again, depth = _push(b, crowded)
+        again, depth = _push(b, crowded, *b.measure(crowded))
         moved = crowded[again]
 
 
-def _push(b: Battle, envs: Envs) -> tuple[np.ndarray, np.ndarray]:
-    """One separation pass over copies ``envs`` (measured): the ones it moved (indices into ``envs``) and their
-    deepest overlaps before the push."""
-    if envs is ALL:
-        dist, diff, solid = b.dist, b.diff, b.solid_pairs
-    else:
-        dist, diff, solid = b.dist[envs], b.diff[envs], b.solid_pairs[envs]
+def _push(b: Battle, envs: Envs, diff: np.ndarray, dist: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One separation pass over copies ``envs``, whose offsets and distances were just measured: the ones it moved
+    (indices into ``envs``) and their deepest overlaps before the push."""
+    solid = b.solid_pairs if envs is ALL else b.solid_pairs[envs]
     overlap = b.pair_radius32 - dist
     overlap *= solid
     deepest = np.maximum.reduce(overlap, axis=(1, 2))
@@ -174,7 +171,8 @@ def _push(b: Battle, envs: Envs) -> tuple[np.ndarray, np.ndarray]:
     np.maximum(overlap, 0.0, out=overlap)
     overlap *= b.give_way
     overlap /= dist
-    overlap *= overlapping[:, None, None]
+    if not overlapping.all():
+        overlap *= overlapping[:, None, None]
     old = b.xy[envs]
     b.xy[envs] = b.terrain.place(old, old - np.einsum("eij,ekij->eki", overlap, diff))
     moved = np.flatnonzero(overlapping)

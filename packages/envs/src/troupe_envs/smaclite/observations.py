@@ -68,7 +68,7 @@ class Observer:
         nA = b.n_agents
         xy = b.xy[envs]
         diff = xy[:, :, None, :] - xy[:, :, :nA, None]  # [copy, axis, agent, unit]
-        dist = np.hypot(diff[:, 0], diff[:, 1])
+        dist = np.sqrt(np.einsum("ekij,ekij->eij", diff, diff))
         alive = b.alive[envs]
         live = alive[:, :nA]
         masks = np.zeros((len(xy), nA, self.n_actions), np.int8)
