@@ -147,3 +147,42 @@ def test_random_configurations_play_like_single_envs(map_name, num_envs, seed, o
     assert_plays_like_single_envs(
         lambda n: smaclite_v0.vector_env(n, **params), lambda: smaclite_v0.parallel_env(**params), num_envs, seed, 24
     )
+
+
+@pytest.mark.parametrize("map_name", ["2s3z", "MMM2", "3s_vs_5z"])
+def test_a_volley_on_one_target_takes_what_the_general_damage_takes(map_name):
+    """Volleys without splash take the per-shot path of the battle: the same shields, hit points, last hits
+    and deaths as the general path over a mask of the units (armour, shields, bonuses, double attacks)."""
+    from troupe_envs.smaclite import combat
+
+    rng = np.random.default_rng(7)
+    b = troupe_envs.make_vec(f"smaclite/{map_name}-v0", 64, seed=0)._game.battle
+    b.hp[:] = rng.uniform(0.5, 1.0, b.hp.shape) * b.hp_max * rng.integers(1, 4, b.hp.shape) / 3
+    b.shield[:] = np.where(rng.random(b.shield.shape) < 0.5, 0.0, rng.uniform(0, 1, b.shield.shape) * b.shield_max)
+    copies = np.arange(64)
+    attacker = rng.choice(np.flatnonzero(~b.healer), 64)
+    target = np.array([rng.choice(np.flatnonzero(b.opponent[a])) for a in attacker])
+    b.clock = 3.5
+    before = {k: getattr(b, k).copy() for k in ("hp", "shield", "last_hit", "alive")}
+    combat._hit(b, copies, attacker, target)
+    per_shot = {k: getattr(b, k).copy() for k in before}
+    for k, v in before.items():
+        getattr(b, k)[:] = v
+    victims = np.zeros((64, b.n_units), bool)
+    victims[copies, target] = True
+    combat.damage(b, copies, attacker, victims)
+    for k in before:
+        np.testing.assert_array_equal(per_shot[k], getattr(b, k), err_msg=k)
+    assert not per_shot["alive"].all() and (per_shot["hp"] != before["hp"]).any()  # kills and hits happened
+
+
+def test_the_fallen_stop_colliding_from_the_next_tick():
+    vec = troupe_envs.make_vec("smaclite/3m-v0", 4, seed=0)
+    vec.reset(seed=0)
+    b = vec._game.battle
+    assert b.solid_pairs[:, 0, 1].all()
+    b.kill(np.array([2]), np.array([0]))
+    vec._game.observer.look()  # the masks of the dead agent
+    vec.step(np.where(b.alive[:, :3], 1, 0))  # everybody alive stops
+    assert not b.solid_pairs[2, 0].any() and not b.solid_pairs[2, :, 0].any()
+    assert b.solid_pairs[[0, 1, 3], 0, 1].all() and b.solid_pairs[2, 1, 2]
