@@ -175,6 +175,15 @@ def test_presets_load_and_the_paper_presets_have_the_papers_size(capsys):
     assert len(p2020.spec.tasks) == 17 and len(p2020.spec.algorithms) == 7 and len(p2020.spec.seeds) == 10
     assert len(p2020.plan()) == 17 * 7 * 10 and p2020.spec.reevaluation_episodes == 1000
     assert {r.timesteps for r in p2020.plan()} == {2_000_000, 20_000_000}
+    ia2c = {r.task.split("/")[0]: r.hyperparameters for r in p2020.plan() if r.algorithm == "ia2c"}
+    assert ia2c["rware"] == {
+        "rollout_steps": 5,
+        "common_reward": False,
+        "standardise_rewards": False,
+        "use_rnn": False,
+        "hidden_dim": 64,
+    }
+    assert ia2c["lbf"] == {} and ia2c["smaclite"] == {"reward_scalarisation": "mean"}
     p2021 = Study.preset("paper-2021")
     assert len(p2021.spec.algorithms) == 18 and len(p2021.spec.seeds) == 5  # nine, with and without sharing
     assert {r.timesteps for r in p2021.plan() if r.task.startswith("rware")} == {4_000_000, 40_000_000}

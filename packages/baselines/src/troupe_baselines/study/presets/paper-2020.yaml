@@ -2,8 +2,11 @@
 # 2M steps off-policy / 20M on-policy, 40 evaluations after the one at step 0, maximum returns from the step with
 # the best mean over seeds, whose saved models are re-evaluated over 1,000 episodes.  The paper gives ranges of
 # hyperparameters, not values: the runs take troupe-baselines' defaults, with reward standardisation per batch
-# for COMA and Central-V on MPE (its appendix B) and SMAC-lite's team reward counted once (reward_scalarisation
-# mean: every agent receives the whole team reward there).
+# for COMA and Central-V on MPE (its appendix B), SMAC-lite's team reward counted once (reward_scalarisation
+# mean: every agent receives the whole team reward there), and IA2C on RWARE as the paper's text describes it
+# (updates on 5-step batches of its 10 envs, each agent's own reward, no reward standardisation; MLP agents of 64
+# units, in its range): with the defaults (whole episodes, the team reward) IA2C stays near 0 there for millions
+# of steps (troupe-baselines README, "Learning").
 name: paper-2020
 tasks:
   - mpe/speaker-listener-v0
@@ -30,7 +33,11 @@ evaluation: {evaluations: 40, episodes: 100}
 checkpoints: 20
 configs:
   iql: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}}}}
-  ia2c: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}}}}
+  ia2c:
+    paper:
+      family:
+        smaclite: {set: {reward_scalarisation: mean}}
+        rware: {set: {rollout_steps: 5, common_reward: false, standardise_rewards: false, use_rnn: false, hidden_dim: 64}}
   maddpg: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}}}}
   coma: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}, mpe: {set: {standardise_rewards: batch}}}}}
   central_v: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}, mpe: {set: {standardise_rewards: batch}}}}}
