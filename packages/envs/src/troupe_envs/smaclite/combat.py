@@ -62,10 +62,10 @@ def _shoot(b: Battle, copies: np.ndarray, shooter: np.ndarray) -> None:
         copies, shooter, target = copies[ok], shooter[ok], target[ok]
         if not copies.size:
             return
-    line, burst = b.line_splash[shooter], b.burst[shooter]
-    if not (b.any_splash and (line.any() or burst.any())):
+    if not (b.any_splash and (b.line_splash[shooter] | b.burst[shooter]).any()):
         _hit(b, copies, shooter, target)
     else:
+        line, burst = b.line_splash[shooter], b.burst[shooter]
         rows = np.arange(copies.size)
         victims = np.zeros((copies.size, b.n_units), bool)
         victims[rows, target] = True
@@ -98,15 +98,8 @@ def _on_the_line(b: Battle, copies: np.ndarray, shooter: np.ndarray, target: np.
 
 def damage(b: Battle, copies: np.ndarray, attacker: np.ndarray, victims: np.ndarray) -> None:
     """One volley of unit ``attacker[k]`` of copy ``copies[k]`` on its ``victims[k]`` (a mask over the units)."""
-    per_hit = b.hit_damage[attacker] * victims
     shield, hp = b.shield[copies], b.hp[copies]
-    volleys = b.attacks[attacker]
-    for n in range(int(volleys.max())):
-        hit = per_hit if n == 0 else per_hit * (volleys > n)[:, None]
-        absorbed = np.minimum(shield, hit)
-        shield -= absorbed
-        rest = hit - absorbed
-        hp -= np.where(rest > 0, np.maximum(rest - b.armor, np.where(absorbed == 0, 0.5, 0.0)), 0.0)
+    _take_volleys(b.hit_damage[attacker] * victims, b.attacks[attacker][:, None], b.armor, shield, hp)
     b.shield[copies], b.hp[copies] = shield, hp
     b.last_hit[copies] = np.where(victims, b.clock, b.last_hit[copies])
     dead = victims & (hp <= 0)
@@ -118,21 +111,26 @@ def damage(b: Battle, copies: np.ndarray, attacker: np.ndarray, victims: np.ndar
 def _hit(b: Battle, copies: np.ndarray, attacker: np.ndarray, target: np.ndarray) -> None:
     """:func:`damage` for volleys without splash: unit ``attacker[k]`` of copy ``copies[k]`` hits ``target[k]``
     alone (the same arithmetic, one number per volley instead of a row over the units)."""
-    per_hit = b.hit_damage[attacker, target]
     shield, hp = b.shield[copies, target], b.hp[copies, target]
-    armor = b.armor[target]
-    volleys = b.attacks[attacker]
+    _take_volleys(b.hit_damage[attacker, target], b.attacks[attacker], b.armor[target], shield, hp)
+    b.shield[copies, target], b.hp[copies, target] = shield, hp
+    b.last_hit[copies, target] = b.clock
+    dead = hp <= 0
+    if dead.any():
+        b.kill(copies[dead], target[dead])
+
+
+def _take_volleys(
+    per_hit: np.ndarray, volleys: np.ndarray, armor: np.ndarray, shield: np.ndarray, hp: np.ndarray
+) -> None:
+    """``shield`` and ``hp`` (changed in place) take ``volleys`` hits of ``per_hit`` each (arrays that broadcast):
+    shields absorb first, what reaches hit points loses the armour, by at least 0.5 a hit that met no shield."""
     for n in range(int(volleys.max())):
         hit = per_hit if n == 0 else per_hit * (volleys > n)
         absorbed = np.minimum(shield, hit)
         shield -= absorbed
         rest = hit - absorbed
         hp -= np.where(rest > 0, np.maximum(rest - armor, np.where(absorbed == 0, 0.5, 0.0)), 0.0)
-    b.shield[copies, target], b.hp[copies, target] = shield, hp
-    b.last_hit[copies, target] = b.clock
-    dead = hp <= 0
-    if dead.any():
-        b.kill(copies[dead], target[dead])
 
 
 def heal(b: Battle, healing: np.ndarray) -> None:
