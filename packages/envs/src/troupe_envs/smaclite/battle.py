@@ -269,7 +269,7 @@ class Battle:
             self._stale[:] = False
         valid = self.dist <= self._reach_now
         if self.any_healer:  # medivacs look for and keep damaged allies only
-            valid &= ~self.healer[:, None] | (self.hp < self.hp_max)[:, None, :]
+            valid[:, self.healers] &= (self.hp < self.hp_max)[:, None, :]
         has = target >= 0
         keep = valid.take(self.pair_base + np.maximum(target, 0)) & has
         with np.errstate(divide="ignore"):  # the distances (all > 0) where valid, inf elsewhere

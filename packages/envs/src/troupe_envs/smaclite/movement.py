@@ -172,7 +172,7 @@ def _push(b: Battle, envs: Envs, diff: np.ndarray, dist: np.ndarray) -> tuple[np
     overlap *= b.give_way
     overlap /= dist
     if not overlapping.all():
-        overlap *= overlapping[:, None, None]
+        overlap[~overlapping] = 0.0
     old = b.xy[envs]
     b.xy[envs] = b.terrain.place(old, old - np.einsum("eij,ekij->eki", overlap, diff))
     moved = np.flatnonzero(overlapping)
