@@ -175,15 +175,31 @@ def test_presets_load_and_the_paper_presets_have_the_papers_size(capsys):
     assert len(p2020.spec.tasks) == 17 and len(p2020.spec.algorithms) == 7 and len(p2020.spec.seeds) == 10
     assert len(p2020.plan()) == 17 * 7 * 10 and p2020.spec.reevaluation_episodes == 1000
     assert {r.timesteps for r in p2020.plan()} == {2_000_000, 20_000_000}
-    ia2c = {r.task.split("/")[0]: r.hyperparameters for r in p2020.plan() if r.algorithm == "ia2c"}
-    assert ia2c["rware"] == {
+    paper_text_rware = {  # the paper's IA2C and Central-V on RWARE, as its text describes them
         "rollout_steps": 5,
         "common_reward": False,
         "standardise_rewards": False,
         "use_rnn": False,
         "hidden_dim": 64,
     }
-    assert ia2c["lbf"] == {} and ia2c["smaclite"] == {"reward_scalarisation": "mean"}
+    for algorithm in ("ia2c", "central_v"):
+        family = {r.task.split("/")[0]: r.hyperparameters for r in p2020.plan() if r.algorithm == algorithm}
+        assert family["rware"] == paper_text_rware
+        assert family["lbf"] == {} and family["smaclite"] == {"reward_scalarisation": "mean"}
+    central_v_mpe = {
+        r.hyperparameters["standardise_rewards"]
+        for r in p2020.plan()
+        if r.algorithm == "central_v" and r.task.startswith("mpe")
+    }
+    assert central_v_mpe == {"batch"}
+    rware = {
+        a: [r.hyperparameters for r in p2020.plan() if r.algorithm == a and r.task.startswith("rware")]
+        for a in ("iql", "maddpg", "coma", "vdn", "qmix")
+    }
+    # the paper trained COMA, VDN and QMIX on the team reward there (the defaults), the others on their own
+    assert all(len(runs) == 3 * 10 for runs in rware.values())
+    assert all(h == {"common_reward": False} for a in ("iql", "maddpg") for h in rware[a])
+    assert all(h == {} for a in ("coma", "vdn", "qmix") for h in rware[a])
     p2021 = Study.preset("paper-2021")
     assert len(p2021.spec.algorithms) == 18 and len(p2021.spec.seeds) == 5  # nine, with and without sharing
     assert {r.timesteps for r in p2021.plan() if r.task.startswith("rware")} == {4_000_000, 40_000_000}

@@ -3,10 +3,11 @@
 # the best mean over seeds, whose saved models are re-evaluated over 1,000 episodes.  The paper gives ranges of
 # hyperparameters, not values: the runs take troupe-baselines' defaults, with reward standardisation per batch
 # for COMA and Central-V on MPE (its appendix B), SMAC-lite's team reward counted once (reward_scalarisation
-# mean: every agent receives the whole team reward there), and IA2C on RWARE as the paper's text describes it
-# (updates on 5-step batches of its 10 envs, each agent's own reward, no reward standardisation; MLP agents of 64
-# units, in its range): with the defaults (whole episodes, the team reward) IA2C stays near 0 there for millions
-# of steps (troupe-baselines README, "Learning").
+# mean: every agent receives the whole team reward there), each agent's own reward on RWARE for the algorithms
+# that the paper did not train on the team reward there (it names COMA, VDN and QMIX as those that were), and
+# IA2C and Central-V on RWARE as its text describes them (updates on 5-step batches of their 10 envs, no reward
+# standardisation; MLP agents of 64 units, in its range): with the defaults (whole episodes, the team reward)
+# IA2C stays near 0 there for millions of steps (troupe-baselines README, "Learning").
 name: paper-2020
 tasks:
   - mpe/speaker-listener-v0
@@ -32,15 +33,20 @@ budget: {off_policy: 2000000, on_policy: 20000000}
 evaluation: {evaluations: 40, episodes: 100}
 checkpoints: 20
 configs:
-  iql: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}}}}
+  iql: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}, rware: {set: {common_reward: false}}}}}
   ia2c:
     paper:
       family:
         smaclite: {set: {reward_scalarisation: mean}}
         rware: {set: {rollout_steps: 5, common_reward: false, standardise_rewards: false, use_rnn: false, hidden_dim: 64}}
-  maddpg: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}}}}
+  maddpg: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}, rware: {set: {common_reward: false}}}}}
   coma: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}, mpe: {set: {standardise_rewards: batch}}}}}
-  central_v: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}, mpe: {set: {standardise_rewards: batch}}}}}
+  central_v:
+    paper:
+      family:
+        smaclite: {set: {reward_scalarisation: mean}}
+        mpe: {set: {standardise_rewards: batch}}
+        rware: {set: {rollout_steps: 5, common_reward: false, standardise_rewards: false, use_rnn: false, hidden_dim: 64}}
   vdn: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}}}}
   qmix: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}}}}
 reevaluation: {episodes: 1000}
