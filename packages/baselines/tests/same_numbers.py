@@ -2,7 +2,10 @@
 
 ``tests/data/same_numbers.json`` holds the digests the code gave before the
 restructuring of issue 15 (recorded with ``python tests/same_numbers.py``); the
-test asserts that the code still trains to bit-identical numbers.  The
+test asserts that the code still trains to bit-identical numbers.  The last
+bits of torch's and the BLAS libraries' products depend on the CPU (its vector
+width, its vendor's kernels), so the file keeps one set of digests per kind of
+machine they were recorded on (:func:`machine`), and a run must give one of them.  The
 on-policy cases with several envs were re-recorded once since, on purpose,
 when collection became one path over auto-resetting copies (issue 19): a copy
 whose episode ends no longer waits for the others but plays on, and its next
@@ -40,6 +43,18 @@ CASES = {  # name: (algorithm, env, steps, hyperparameters)
 }
 
 
+def machine() -> str:
+    """The kind of machine whose numbers a run gives: the CPU's model name and torch's vector instructions."""
+    model = "unknown CPU"
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.exists():
+        names = [
+            line.split(":", 1)[1].strip() for line in cpuinfo.read_text().splitlines() if line.startswith("model name")
+        ]
+        model = names[0] if names else model
+    return f"{model}, {th.backends.cpu.get_cpu_capability()}"
+
+
 def make_env(kind: str):
     import troupe_envs
 
@@ -72,10 +87,11 @@ def train(name: str) -> dict[str, str]:
     return digests
 
 
-if __name__ == "__main__":  # python tests/same_numbers.py [CASE ...]: re-record those cases (default: all)
+if __name__ == "__main__":  # python tests/same_numbers.py [CASE ...]: re-record those cases (default: all) here
     th.set_num_threads(1)
     FIXTURE.parent.mkdir(exist_ok=True)
     recorded = json.loads(FIXTURE.read_text()) if FIXTURE.exists() else {}
-    recorded.update({name: train(name) for name in sys.argv[1:] or CASES})
+    here = recorded.setdefault(machine(), {})
+    here.update({name: train(name) for name in sys.argv[1:] or CASES})
     FIXTURE.write_text(json.dumps(recorded, indent=1, sort_keys=True) + "\n")
-    print(f"wrote {FIXTURE}", file=sys.stderr)
+    print(f"wrote {FIXTURE} ({machine()})", file=sys.stderr)

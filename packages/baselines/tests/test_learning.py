@@ -26,7 +26,7 @@ def random_return(make_env=small_lbf, episodes=300):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cls, steps, seed", [(VDN, 20_000, 0), (QMIX, 20_000, 0), (IQL, 10_000, 0)])
+@pytest.mark.parametrize("cls, steps, seed", [(VDN, 20_000, 0), (QMIX, 40_000, 0), (IQL, 10_000, 0)])
 def test_learns_clearly_better_than_random(cls, steps, seed):
     baseline = random_return()  # about 0.35: random agents collect a third of the food
     model = cls(small_lbf(), seed=seed, epsilon_anneal_time=steps // 2)

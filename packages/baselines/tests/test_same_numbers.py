@@ -3,10 +3,12 @@
 import json
 
 import pytest
-from same_numbers import CASES, FIXTURE, train
+from same_numbers import CASES, FIXTURE, machine, train
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_training_gives_the_recorded_parameters(name):
-    recorded = json.loads(FIXTURE.read_text())[name]
-    assert train(name) == recorded
+    recorded = json.loads(FIXTURE.read_text())  # {machine: {case: digests}}
+    digests = train(name)
+    matches = [kind for kind, cases in recorded.items() if cases[name] == digests]
+    assert matches, f"{name} on {machine()}: no recorded machine's digests (recorded: {sorted(recorded)})"
