@@ -10,5 +10,6 @@ from same_numbers import CASES, FIXTURE, machine, train
 def test_training_gives_the_recorded_parameters(name):
     recorded = json.loads(FIXTURE.read_text())  # {machine: {case: digests}}
     digests = train(name)
-    matches = [kind for kind, cases in recorded.items() if cases[name] == digests]
-    assert matches, f"{name} on {machine()}: no recorded machine's digests (recorded: {sorted(recorded)})"
+    assert any(cases[name] == digests for cases in recorded.values()), (
+        f"{name} on {machine()}: no recorded machine's digests (recorded: {sorted(recorded)})"
+    )

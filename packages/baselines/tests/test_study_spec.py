@@ -174,7 +174,8 @@ def test_presets_load_and_the_paper_presets_have_the_papers_size(capsys):
     p2020 = Study.preset("paper-2020")
     assert len(p2020.spec.tasks) == 17 and len(p2020.spec.algorithms) == 7 and len(p2020.spec.seeds) == 10
     assert len(p2020.plan()) == 17 * 7 * 10 and p2020.spec.reevaluation_episodes == 1000
-    assert {r.timesteps for r in p2020.plan()} == {2_000_000, 20_000_000}
+    plan = p2020.plan()
+    assert {r.timesteps for r in plan} == {2_000_000, 20_000_000}
     paper_text_rware = {  # the paper's IA2C and Central-V on RWARE, as its text describes them
         "rollout_steps": 5,
         "common_reward": False,
@@ -183,17 +184,17 @@ def test_presets_load_and_the_paper_presets_have_the_papers_size(capsys):
         "hidden_dim": 64,
     }
     for algorithm in ("ia2c", "central_v"):
-        family = {r.task.split("/")[0]: r.hyperparameters for r in p2020.plan() if r.algorithm == algorithm}
+        family = {r.task.split("/")[0]: r.hyperparameters for r in plan if r.algorithm == algorithm}
         assert family["rware"] == paper_text_rware
         assert family["lbf"] == {} and family["smaclite"] == {"reward_scalarisation": "mean"}
     central_v_mpe = {
         r.hyperparameters["standardise_rewards"]
-        for r in p2020.plan()
+        for r in plan
         if r.algorithm == "central_v" and r.task.startswith("mpe")
     }
     assert central_v_mpe == {"batch"}
     rware = {
-        a: [r.hyperparameters for r in p2020.plan() if r.algorithm == a and r.task.startswith("rware")]
+        a: [r.hyperparameters for r in plan if r.algorithm == a and r.task.startswith("rware")]
         for a in ("iql", "maddpg", "coma", "vdn", "qmix")
     }
     # the paper trained COMA, VDN and QMIX on the team reward there (the defaults), the others on their own

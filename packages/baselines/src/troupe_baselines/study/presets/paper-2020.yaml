@@ -38,7 +38,7 @@ configs:
     paper:
       family:
         smaclite: {set: {reward_scalarisation: mean}}
-        rware: {set: {rollout_steps: 5, common_reward: false, standardise_rewards: false, use_rnn: false, hidden_dim: 64}}
+        rware: &paper_text_rware {set: {rollout_steps: 5, common_reward: false, standardise_rewards: false, use_rnn: false, hidden_dim: 64}}
   maddpg: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}, rware: {set: {common_reward: false}}}}}
   coma: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}, mpe: {set: {standardise_rewards: batch}}}}}
   central_v:
@@ -46,7 +46,7 @@ configs:
       family:
         smaclite: {set: {reward_scalarisation: mean}}
         mpe: {set: {standardise_rewards: batch}}
-        rware: {set: {rollout_steps: 5, common_reward: false, standardise_rewards: false, use_rnn: false, hidden_dim: 64}}
+        rware: *paper_text_rware  # IA2C's protocol above
   vdn: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}}}}
   qmix: {paper: {family: {smaclite: {set: {reward_scalarisation: mean}}}}}
 reevaluation: {episodes: 1000}
