@@ -75,6 +75,9 @@ class Battle:
         self.opponent = self.team[:, None] != self.team[None, :]
         self.pair_radius = self.radius[:, None] + self.radius[None, :]
         self.pair_radius32 = self.pair_radius.astype(np.float32)
+        # zeros to clamp pair arrays against: numpy's maximum of two arrays is vectorised, of an array and a
+        # scalar it is not (4x slower on an AVX2 machine)
+        self.pair_zeros = np.zeros((E, U, U), np.float32)
         weight = self.mobile.astype(np.float64)
         # how much of an overlap unit i gives way to unit j: half, all of it against a static unit
         self.give_way = (weight[:, None] / np.maximum(weight[:, None] + weight[None, :], 1e-9)).astype(np.float32)

@@ -126,7 +126,7 @@ def slide(b: Battle, step: np.ndarray, target: np.ndarray) -> np.ndarray:
     ahead = np.einsum("eki,ekij->eij", step.astype(np.float32), b.diff)  # how far i walks to j, times the distance
     closing = ahead + ahead.transpose(0, 2, 1)  # diff is antisymmetric: minus how far j walks towards i
     gap = dist - b.pair_radius32
-    np.maximum(gap, 0.0, out=gap)
+    np.maximum(gap, b.pair_zeros, out=gap)
     gap *= dist
     blocking = closing > gap
     blocking &= b.solid_pairs
@@ -168,7 +168,7 @@ def _push(b: Battle, envs: Envs, diff: np.ndarray, dist: np.ndarray) -> tuple[np
     b.overlapping[envs] = overlapping
     if not np.count_nonzero(overlapping):
         return _NONE, _NONE
-    np.maximum(overlap, 0.0, out=overlap)
+    np.maximum(overlap, b.pair_zeros[: len(overlap)], out=overlap)
     overlap *= b.give_way
     overlap /= dist
     if not overlapping.all():
