@@ -23,15 +23,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import statistics
 import time
 import tracemalloc
 from collections.abc import Callable
 
-import numpy as np
+for _name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):  # one core: BLAS too (SMAC-lite's
+    os.environ.setdefault(_name, "1")  # offsets are a matrix product)
 
-import troupe_envs
+import numpy as np  # noqa: E402
+
+import troupe_envs  # noqa: E402
 
 
 class Sampler:

@@ -35,6 +35,7 @@ DT = 1.0 / TICKS_PER_SECOND
 MOVE_AMOUNT = 2.0
 SIGHT_RANGE = 9.0
 SHOOT_RANGE = 6.0  # SMAC's range for the attack actions (centre to centre)
+MAX_DIFFER_UNITS = 22  # the most units for which the pairs' offsets are a matrix product (:meth:`Battle.measure`)
 DIRECTIONS = np.array([[0.0, 1.0], [0.0, -1.0], [1.0, 0.0], [-1.0, 0.0]])  # north, south, east, west
 # by command: looks for a target when it has none (IDLE, ATTACK_MOVE); walks after a target out of range;
 # walks to its point when it has no target; goes IDLE when its target lapses (ATTACK, HEAL)
@@ -107,6 +108,10 @@ class Battle:
         # a nudge far below any distance, along x: units on one spot separate (the later one to the right),
         # and no distance is 0 (a unit is 1e-9 east of itself)
         self._tie = np.where(np.arange(U)[None, :] < np.arange(U)[:, None], -1e-9, 1e-9).astype(np.float32)
+        # the offsets x_j - x_i of all pairs as one matrix product ``x @ _differ`` (columns e_j - e_i, so each
+        # entry is one exact subtraction): faster than numpy's broadcast subtraction up to ~22 units
+        eye = np.eye(U, dtype=np.float32)
+        self._differ = (eye[:, None, :] - eye[:, :, None]).reshape(U, U * U) if U <= MAX_DIFFER_UNITS else None
         self.pair_base = (np.arange(E * U) * U).reshape(E, U)  # (copy, unit, 0) in a flattened [E, U, U] array
         self._planes = (np.arange(E * 2) * U).reshape(E, 2, 1)  # (copy, axis, 0) in a flattened [E, 2, U] array
         self._move_x, self._move_y = MOVE_AMOUNT * DIRECTIONS[:, 0], MOVE_AMOUNT * DIRECTIONS[:, 1]
@@ -201,7 +206,11 @@ class Battle:
         of copies ``envs``' current positions, kept until units move (float32: the batch's largest arrays);
         returns copies ``envs``' two arrays."""
         xy = self.xy[envs].astype(np.float32)
-        diff = xy[:, :, None, :] - xy[:, :, :, None]
+        U = self.n_units
+        if self._differ is not None and (len(xy) > 1 or U <= 12):  # (one copy of many units: broadcasting wins)
+            diff = (xy.reshape(-1, U) @ self._differ).reshape(-1, 2, U, U)
+        else:
+            diff = xy[:, :, None, :] - xy[:, :, :, None]
         diff[:, 0] += self._tie
         dist = np.einsum("ekij,ekij->eij", diff, diff)
         np.sqrt(dist, out=dist)
