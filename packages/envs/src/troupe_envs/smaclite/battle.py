@@ -284,8 +284,9 @@ class Battle:
             valid[:, self.healers] &= (self.hp < self.hp_max)[:, None, :]
         has = target >= 0
         keep = valid.take(self.pair_base + np.maximum(target, 0)) & has
-        with np.errstate(divide="ignore"):  # the distances (all > 0) where valid, inf elsewhere
-            nearest = np.divide(self.dist, valid).argmin(axis=2)
+        with np.errstate(divide="ignore"):  # the distances (all > 0) where valid, inf elsewhere; non-negative
+            # float32s order as their bits do, and numpy's argmin of int32s is the faster
+            nearest = np.divide(self.dist, valid).view(np.int32).argmin(axis=2)
         seek = valid.take(self.pair_base + nearest) & _SEEKS[command]  # the nearest is valid when any is
         dropped = has > keep
         if np.count_nonzero(dropped):
