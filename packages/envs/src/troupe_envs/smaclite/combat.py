@@ -62,24 +62,34 @@ def _shoot(b: Battle, copies: np.ndarray, shooter: np.ndarray) -> None:
         copies, shooter, target = copies[ok], shooter[ok], target[ok]
         if not copies.size:
             return
-    if not (b.any_splash and (b.line_splash[shooter] | b.burst[shooter]).any()):
-        _hit(b, copies, shooter, target)
-    else:
-        line, burst = b.line_splash[shooter], b.burst[shooter]
-        rows = np.arange(copies.size)
-        victims = np.zeros((copies.size, b.n_units), bool)
-        victims[rows, target] = True
-        if line.any():
-            victims[line] |= _on_the_line(b, copies[line], shooter[line], target[line])
-        if burst.any():
-            c, a = copies[burst], shooter[burst]
-            xy = b.xy[c]
-            reach = np.hypot(*(xy - xy[np.arange(c.size), :, a][:, :, None]).transpose(1, 0, 2)) - b.radius
-            victims[burst] = b.opponent[a] & b.alive[c] & (reach <= b.splash_radius[a][:, None])
-        damage(b, copies, shooter, victims)
-        if burst.any():
-            b.kill(copies[burst], shooter[burst])
     b.cooldown[copies, shooter] = b.cooldown_max[shooter]
+    if b.any_splash:  # one shooter per copy: the splash volleys can go apart from the others
+        splash = b.line_splash[shooter] | b.burst[shooter]
+        if splash.any():
+            _splash(b, copies[splash], shooter[splash], target[splash])
+            if splash.all():
+                return
+            plain = ~splash
+            copies, shooter, target = copies[plain], shooter[plain], target[plain]
+    _hit(b, copies, shooter, target)
+
+
+def _splash(b: Battle, copies: np.ndarray, shooter: np.ndarray, target: np.ndarray) -> None:
+    """Colossi's and banelings' volleys: unit ``shooter[k]`` of copy ``copies[k]`` at ``target[k]`` and the
+    opponents its beam or burst reaches (a baneling dies of it)."""
+    line, burst = b.line_splash[shooter], b.burst[shooter]
+    victims = np.zeros((copies.size, b.n_units), bool)
+    victims[np.arange(copies.size), target] = True
+    if line.any():
+        victims[line] |= _on_the_line(b, copies[line], shooter[line], target[line])
+    if burst.any():
+        c, a = copies[burst], shooter[burst]
+        xy = b.xy[c]
+        reach = np.hypot(*(xy - xy[np.arange(c.size), :, a][:, :, None]).transpose(1, 0, 2)) - b.radius
+        victims[burst] = b.opponent[a] & b.alive[c] & (reach <= b.splash_radius[a][:, None])
+    damage(b, copies, shooter, victims)
+    if burst.any():
+        b.kill(copies[burst], shooter[burst])
 
 
 def _on_the_line(b: Battle, copies: np.ndarray, shooter: np.ndarray, target: np.ndarray) -> np.ndarray:
