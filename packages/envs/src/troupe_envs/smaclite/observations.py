@@ -110,7 +110,8 @@ class Observer:
         hp, shield = self._health(envs)
         n = len(alive)
         obs = np.zeros((n, nA, self.obs_dim), np.float32)
-        seen = live[..., None] & alive[:, None, :] & (dist < SIGHT_RANGE)
+        # masks as float32s: numpy multiplies floats by a broadcast float 3x faster than by a broadcast bool
+        seen = (live[..., None] & alive[:, None, :] & (dist < SIGHT_RANGE)).astype(np.float32)
         # enemies
         k = 4 + nE * self.nf_enemy
         enemy = obs[..., 4:k].reshape(n, nA, nE, self.nf_enemy)
@@ -140,7 +141,7 @@ class Observer:
             own[..., 1] = shield[:, :nA]
         own[..., 1 + self.ally_shield :] = self.type_onehot[:nA]
         obs[..., :4] = masks[..., 2:6]
-        obs *= live[..., None]
+        obs *= live.astype(np.float32)[..., None]
         return obs
 
     def state(self, last_actions: np.ndarray, envs: Envs = ALL) -> np.ndarray:
@@ -161,7 +162,7 @@ class Observer:
         if self.ally_shield:
             allies[..., 4] = shield[:, :nA]
         allies[..., 4 + self.ally_shield :] = self.type_onehot[:nA]
-        allies *= alive[:, :nA, None]
+        allies *= alive[:, :nA, None].astype(np.float32)
         end = split + nE * self.nf_enemy_state
         enemies = state[:, split:end].reshape(n, nE, self.nf_enemy_state)
         enemies[..., 0] = hp[:, nA:]
@@ -169,7 +170,7 @@ class Observer:
         if self.enemy_shield:
             enemies[..., 3] = shield[:, nA:]
         enemies[..., 3 + self.enemy_shield :] = self.type_onehot[nA:]
-        enemies *= alive[:, nA:, None]
+        enemies *= alive[:, nA:, None].astype(np.float32)
         if self.state_last_action:
             onehot = state[:, end:].reshape(n, nA, self.n_actions)
             copies, agents = np.nonzero(last_actions >= 0)
