@@ -30,8 +30,9 @@ import time
 import tracemalloc
 from collections.abc import Callable
 
-for _name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):  # one core: BLAS too (SMAC-lite's
-    os.environ.setdefault(_name, "1")  # offsets are a matrix product)
+# one core, BLAS included (SMAC-lite's pair offsets are a matrix product), as the training benchmarks
+for _name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
 
 import numpy as np  # noqa: E402
 
