@@ -36,6 +36,7 @@ MOVE_AMOUNT = 2.0
 SIGHT_RANGE = 9.0
 SHOOT_RANGE = 6.0  # SMAC's range for the attack actions (centre to centre)
 MAX_DIFFER_UNITS = 22  # the most units for which the pairs' offsets are a matrix product (:meth:`Battle.measure`)
+MAX_DIFFER_UNITS_ONE_COPY = 12  # ... and for a batch of one copy (broadcasting wins above it)
 DIRECTIONS = np.array([[0.0, 1.0], [0.0, -1.0], [1.0, 0.0], [-1.0, 0.0]])  # north, south, east, west
 # by command: looks for a target when it has none (IDLE, ATTACK_MOVE); walks after a target out of range;
 # walks to its point when it has no target; goes IDLE when its target lapses (ATTACK, HEAL)
@@ -207,7 +208,7 @@ class Battle:
         returns copies ``envs``' two arrays."""
         xy = self.xy[envs].astype(np.float32)
         U = self.n_units
-        if self._differ is not None and (len(xy) > 1 or U <= 12):  # (one copy of many units: broadcasting wins)
+        if self._differ is not None and (len(xy) > 1 or U <= MAX_DIFFER_UNITS_ONE_COPY):
             diff = (xy.reshape(-1, U) @ self._differ).reshape(-1, 2, U, U)
         else:
             diff = xy[:, :, None, :] - xy[:, :, :, None]
