@@ -180,9 +180,10 @@ def test_the_fallen_stop_colliding_from_the_next_tick():
     vec = troupe_envs.make_vec("smaclite/3m-v0", 4, seed=0)
     vec.reset(seed=0)
     b = vec._game.battle
-    assert b.solid_pairs[:, 0, 1].all()
+    pair = b.pairs.index
+    assert b.solid_pairs[:, pair[0, 1]].all()
     b.kill(np.array([2]), np.array([0]))
     vec._game.observer.look()  # the masks of the dead agent
     vec.step(np.where(b.alive[:, :3], 1, 0))  # everybody alive stops
-    assert not b.solid_pairs[2, 0].any() and not b.solid_pairs[2, :, 0].any()
-    assert b.solid_pairs[[0, 1, 3], 0, 1].all() and b.solid_pairs[2, 1, 2]
+    assert not b.solid_pairs[2, pair[0, 1:]].any()
+    assert b.solid_pairs[[0, 1, 3], pair[0, 1]].all() and b.solid_pairs[2, pair[1, 2]]

@@ -21,6 +21,7 @@ import numpy as np
 from troupe_envs._utils.batched import ALL, Envs
 from troupe_envs.smaclite import combat, movement
 from troupe_envs.smaclite.maps import MapSpec
+from troupe_envs.smaclite.pairs import PairLayout
 from troupe_envs.smaclite.units import (
     MEDIVAC_ENERGY_REGEN,
     SHIELD_REGEN_DELAY,
@@ -35,8 +36,7 @@ DT = 1.0 / TICKS_PER_SECOND
 MOVE_AMOUNT = 2.0
 SIGHT_RANGE = 9.0
 SHOOT_RANGE = 6.0  # SMAC's range for the attack actions (centre to centre)
-MAX_DIFFER_UNITS = 22  # the most units for which the pairs' offsets are a matrix product (:meth:`Battle.measure`)
-MAX_DIFFER_UNITS_ONE_COPY = 12  # ... and for a batch of one copy (broadcasting wins above it)
+TIE = np.float32(1e-9)  # a nudge far below any distance: see :meth:`Battle.measure`
 DIRECTIONS = np.array([[0.0, 1.0], [0.0, -1.0], [1.0, 0.0], [-1.0, 0.0]])  # north, south, east, west
 # by command: looks for a target when it has none (IDLE, ATTACK_MOVE); walks after a target out of range;
 # walks to its point when it has no target; goes IDLE when its target lapses (ATTACK, HEAL)
@@ -75,46 +75,73 @@ class Battle:
         bonus_vs = np.array([[bool(a.bonus_vs) and a.bonus_vs in b.attributes for b in types] for a in types])
         self.hit_damage = self.damage[:, None] + self.bonus[:, None] * bonus_vs  # [attacker, target]
         self.opponent = self.team[:, None] != self.team[None, :]
-        self.pair_radius = self.radius[:, None] + self.radius[None, :]
-        self.pair_radius32 = self.pair_radius.astype(np.float32)
+        self.pairs = pairs = PairLayout(self.n_agents, self.n_enemies)
+        first, second = pairs.first, pairs.second
+        self.pair_radius32 = (self.radius[first] + self.radius[second]).astype(np.float32)
         # zeros to clamp pair arrays against: numpy's maximum of two arrays is vectorised, of an array and a
         # scalar it is not (4x slower on an AVX2 machine)
-        self.pair_zeros = np.zeros((E, U, U), np.float32)
+        self.pair_zeros = np.zeros((E, pairs.n_pairs), np.float32)
+        # the sums over pairs of :mod:`movement`, on grids where they are exact: a direction goes to a pair's
+        # first unit and, reversed, to its second (:func:`movement.slide`); an overlap pushes each unit of a pair
+        # back by half (a unit against a static one: all of it, the static one not at all)
+        self.slide_scale, dtype = pairs.grid(1.01, movement.DIRECTION_RESOLUTION)
+        self.slide_matrix = pairs.scatter_matrix(1.0, -1.0, dtype)
+        self.push_scale, dtype = pairs.grid(1.01 * float(self.pair_radius32.max(initial=0)), movement.OVERLAP / 2)
         weight = self.mobile.astype(np.float64)
-        # how much of an overlap unit i gives way to unit j: half, all of it against a static unit
-        self.give_way = (weight[:, None] / np.maximum(weight[:, None] + weight[None, :], 1e-9)).astype(np.float32)
+        give_way = weight[:, None] / np.maximum(weight[:, None] + weight[None, :], 1e-9)
+        self.push_matrix = pairs.scatter_matrix(-give_way[first, second], give_way[second, first], dtype)
         same_team = ~self.opponent & ~np.eye(U, dtype=bool)
         # whom a unit may target: opponents, or (medivacs) the biological allies it may heal
         self.seeks = np.where(self.healer[:, None], same_team & self.biological[None, :], self.opponent)
         # how far (centre to centre) a unit's target may be, by the unit's command: an idle unit keeps and looks
         # for targets within its weapon range (edge to edge), an attack-moving one within sight (medivacs: their
-        # reach), an attacking or healing one keeps its target wherever it goes; moving and dead ones have none
-        in_range = self.weapon_range[:, None] + self.pair_radius
-        self._reach = np.full((6, U, U), -np.inf, np.float32)
-        self._reach[IDLE] = in_range
-        self._reach[ATTACK_MOVE] = np.where(self.healer[:, None], in_range, SIGHT_RANGE)
-        self._reach[ATTACK] = self._reach[HEAL] = np.inf
-        self._unit_rows = np.arange(U)
-        #: each pair's reach for the current commands and lives (:attr:`_reach` where the target may be taken)
-        self._reach_now = np.full((E, U, U), -np.inf, np.float32)
-        self._stale = np.ones(E, bool)  # the copies whose reach must be worked out again
+        # reach), an attacking or healing one keeps its target wherever it goes; moving and dead ones have none;
+        # -inf where the unit may not target the other at all
+        in_range = self.weapon_range[:, None] + self.radius[:, None] + self.radius[None, :]
+        reach = np.full((6, U, U), -np.inf, np.float32)
+        reach[IDLE] = in_range
+        reach[ATTACK_MOVE] = np.where(self.healer[:, None], in_range, SIGHT_RANGE)
+        reach[ATTACK] = reach[HEAL] = np.inf
+        reach[:, ~self.seeks] = -np.inf
+        self._reach = reach
         self.any_healer = bool(self.healer.any())
         self.any_shield = bool((self.shield_max > 0).any())
         self.healers = np.flatnonzero(self.healer).tolist()
+        # whom each unit chooses its targets among, as ``[unit, slot]`` arrays (padded to the larger team): the
+        # opponents, medivacs their own team; unit ``_first_candidate[i] + k`` in slot k
+        nA, K = self.n_agents, max(self.n_agents, self.n_enemies)
+        self._first_candidate = np.where(self.team == 0, nA, 0)
+        self._first_candidate[self.healers] = np.where(self.team[self.healers] == 0, 0, nA)
+        slots = self._first_candidate[:, None] + np.arange(K)
+        self._candidates = np.minimum(slots, U - 1)
+        padding = slots >= np.where(self._first_candidate == nA, U, nA)[:, None]
+        #: each slot's reach by the unit's command, ``[command, unit, slot]`` (-inf in the padding)
+        self._reach_by = np.where(padding, -np.inf, reach[:, np.arange(U)[:, None], self._candidates])
+        # a medivac's candidates, its own team, and their pairs with it
+        self._patients = [
+            (h, self._candidates[h, :n], self.pairs.index[h, self._candidates[h, :n]])
+            for h, n in ((h, self.n_agents if self.team[h] == 0 else self.n_enemies) for h in self.healers)
+        ]
+        self._unit_rows = np.arange(U)
+        #: each slot's reach for the current commands and lives
+        self._reach_now = np.full((E, U, K), -np.inf, np.float32)
+        self._stale = np.ones(E, bool)  # the copies whose reach must be worked out again
+        #: each slot's distance (padding: 1, never in reach)
+        self._candidate_dist = np.ones((E, U, K), np.float32)
         self.attack_point = spec.attack_point
         self.pathable = spec.pathable
         self.size = np.array([spec.width, spec.height])
         self.ground = ~self.flying
         self.terrain = movement.Terrain(spec, self.radius, self.flying)
-        # a nudge far below any distance, along x: units on one spot separate (the later one to the right),
-        # and no distance is 0 (a unit is 1e-9 east of itself)
-        self._tie = np.where(np.arange(U)[None, :] < np.arange(U)[:, None], -1e-9, 1e-9).astype(np.float32)
-        # the offsets x_j - x_i of all pairs as one matrix product ``x @ _differ`` (columns e_j - e_i, so each
-        # entry is one exact subtraction): faster than numpy's broadcast subtraction up to ~22 units
-        eye = np.eye(U, dtype=np.float32)
-        self._differ = (eye[:, None, :] - eye[:, :, None]).reshape(U, U * U) if U <= MAX_DIFFER_UNITS else None
-        self.pair_base = (np.arange(E * U) * U).reshape(E, U)  # (copy, unit, 0) in a flattened [E, U, U] array
-        self._planes = (np.arange(E * 2) * U).reshape(E, 2, 1)  # (copy, axis, 0) in a flattened [E, 2, U] array
+        # offsets into flattened arrays: (copy, pair 0) of [E, P] ones, (copy, axis, pair 0) of [E, 2, P] ones,
+        # (copy, axis, unit 0) of [E, 2, U] ones, (copy, unit 0) of [E, U] ones and (unit, unit 0) of [U, U] ones
+        P = pairs.n_pairs
+        self.pair_rows = (np.arange(E) * P)[:, None]
+        self.pair_planes = (np.arange(E * 2) * P).reshape(E, 2, 1)
+        self._planes = (np.arange(E * 2) * U).reshape(E, 2, 1)
+        self._unit_cells = (np.arange(E) * U)[:, None]
+        self._unit_pairs = np.arange(U) * U
+        self._slot_cells = (np.arange(E * U) * K).reshape(E, U)  # (copy, unit, slot 0) in a flat [E, U, K] array
         self._move_x, self._move_y = MOVE_AMOUNT * DIRECTIONS[:, 0], MOVE_AMOUNT * DIRECTIONS[:, 1]
         # the state of every copy; positions as planes of x and y, ``[copy, axis, unit]``
         self.xy = np.zeros((E, 2, U))
@@ -127,7 +154,7 @@ class Battle:
         self.command = np.full((E, U), DEAD)
         self.target = np.full((E, U), -1)
         self.point = np.zeros((E, 2, U))  # where a MOVE or ATTACK_MOVE goes
-        self.solid_pairs = np.zeros((E, U, U), bool)  # distinct live ground units (the ones that collide)
+        self.solid_pairs = np.zeros((E, P), bool)  # the pairs of live ground units (the ones that collide)
         self._solid_stale = np.zeros(E, bool)  # the copies with deaths since :attr:`solid_pairs` was worked out
         self.overlapping = np.ones(E, bool)
         #: game time in seconds, shared by the copies (only differences matter: shields' regeneration)
@@ -169,10 +196,8 @@ class Battle:
     def update_solid(self, envs: np.ndarray) -> None:
         """The colliding pairs of copies ``envs`` (after deaths)."""
         self._solid_stale[envs] = False
-        solid = self.alive[envs] & ~self.flying
-        pairs = solid[:, :, None] & solid[:, None, :]
-        pairs[:, self._unit_rows, self._unit_rows] = False
-        self.solid_pairs[envs] = pairs
+        solid = self.alive[envs] & self.ground
+        self.solid_pairs[envs] = solid[:, self.pairs.first] & solid[:, self.pairs.second]
 
     # ---------------------------------------------------------------- orders
     def order(self, actions: np.ndarray) -> None:
@@ -203,17 +228,15 @@ class Battle:
         return self.xy.transpose(0, 2, 1)
 
     def measure(self, envs: Envs = ALL) -> tuple[np.ndarray, np.ndarray]:
-        """Pairwise offsets ``diff`` ``[copy, axis, i, j]`` (from unit i to unit j) and centre distances ``dist``
-        of copies ``envs``' current positions, kept until units move (float32: the batch's largest arrays);
-        returns copies ``envs``' two arrays."""
-        xy = self.xy[envs].astype(np.float32)
-        U = self.n_units
-        if self._differ is not None and (len(xy) > 1 or U <= MAX_DIFFER_UNITS_ONE_COPY):
-            diff = (xy.reshape(-1, U) @ self._differ).reshape(-1, 2, U, U)
-        else:
-            diff = xy[:, :, None, :] - xy[:, :, :, None]
-        diff[:, 0] += self._tie
-        dist = np.einsum("ekij,ekij->eij", diff, diff)
+        """Each pair's offset ``diff`` ``[copy, axis, pair]`` (from its first unit to its second) and centre
+        distance ``dist`` ``[copy, pair]`` in copies ``envs``' current positions, kept until units move
+        (float32: the batch's largest arrays); returns copies ``envs``' two arrays.
+
+        Every offset along x has :data:`TIE` added: units on one spot separate (the later one to the right),
+        and no distance is 0."""
+        diff = self.pairs.offsets(self.xy[envs].astype(np.float32))
+        diff[:, 0] += TIE
+        dist = np.einsum("ekp,ekp->ep", diff, diff)
         np.sqrt(dist, out=dist)
         if envs is ALL:
             self.diff, self.dist = diff, dist
@@ -226,7 +249,8 @@ class Battle:
         target = self._choose_targets()
         has = target >= 0
         t = np.maximum(target, 0)
-        edge_t = self.dist.take(self.pair_base + t) - self.radius - self.radius[t]
+        target_pair = self.pairs.index.take(self._unit_pairs + t)
+        edge_t = self.dist.take(self.pair_rows + target_pair) - self.radius - self.radius[t]
         in_range = (edge_t <= self.weapon_range) & has
         ready = (self.cooldown <= 0) & in_range
         if self.any_healer:
@@ -253,7 +277,8 @@ class Battle:
             if np.count_nonzero(arrived):
                 command[arrived] = IDLE
                 self._stale |= np.logical_or.reduce(arrived, axis=1)
-            movement.move(self, movement.slide(self, delta * (step / np.maximum(length, 1e-9))[:, None], target))
+            step = delta * (step / np.maximum(length, 1e-9))[:, None]
+            movement.move(self, movement.slide(self, step, t, target_pair, has))
         elif np.count_nonzero(self.overlapping):
             movement.move(self, None)
         np.maximum(self.cooldown - DT, 0.0, out=self.cooldown)
@@ -269,30 +294,41 @@ class Battle:
         opponent in reach (medivacs: the nearest damaged ally); returns :attr:`target`.
 
         An attacking (healing) unit whose target died (is healed) goes idle and looks for one the next tick.
+        Each unit reads its candidates' distances in one row of slots (:attr:`_candidate_dist`).
         """
         command, target = self.command, self.target
-        if np.count_nonzero(self._stale):  # commands or lives changed: those copies' reach of each pair
+        if np.count_nonzero(self._stale):  # commands or lives changed: those copies' reach of each slot
             if self._stale.all():
-                takeable = self.seeks & self.alive[:, None, :]
-                self._reach_now = np.where(takeable, self._reach[command, self._unit_rows], -np.inf)
+                self._reach_now = self._reach_in(ALL)
             else:
                 envs = np.flatnonzero(self._stale)
-                takeable = self.seeks & self.alive[envs, None, :]
-                self._reach_now[envs] = np.where(takeable, self._reach[command[envs], self._unit_rows], -np.inf)
+                self._reach_now[envs] = self._reach_in(envs)
             self._stale[:] = False
-        valid = self.dist <= self._reach_now
-        if self.any_healer:  # medivacs look for and keep damaged allies only
-            valid[:, self.healers] &= (self.hp < self.hp_max)[:, None, :]
+        nA, nE = self.n_agents, self.n_enemies
+        cand = self._candidate_dist
+        block = self.dist[:, : self.pairs.n_opponent_pairs].reshape(-1, nA, nE)  # [copy, ally, enemy]
+        cand[:, :nA, :nE] = block
+        cand[:, nA:, :nA] = block.transpose(0, 2, 1)
+        for h, team, pairs in self._patients:
+            cand[:, h, : len(team)] = self.dist[:, pairs]
+        valid = cand <= self._reach_now
+        for h, team, _ in self._patients:  # medivacs look for and keep damaged allies only
+            valid[:, h, : len(team)] &= self.hp[:, team] < self.hp_max[team]
         has = target >= 0
-        keep = valid.take(self.pair_base + np.maximum(target, 0)) & has
+        keep = valid.take(self._slot_cells + np.maximum(target - self._first_candidate, 0)) & has
         with np.errstate(divide="ignore"):  # the distances (all > 0) where valid, inf elsewhere; non-negative
             # float32s order as their bits do, and numpy's argmin of int32s is the faster
-            nearest = np.divide(self.dist, valid).view(np.int32).argmin(axis=2)
-        seek = valid.take(self.pair_base + nearest) & _SEEKS[command]  # the nearest is valid when any is
+            slot = np.divide(cand, valid).view(np.int32).argmin(axis=2)
+        seek = valid.take(self._slot_cells + slot) & _SEEKS[command]  # the nearest is valid when any is
         dropped = has > keep
         if np.count_nonzero(dropped):
             idle = dropped & _ORDERED[command]
             command[idle] = IDLE
             self._stale |= np.logical_or.reduce(idle, axis=1)
-        np.copyto(target, np.where(seek, nearest, -1), where=~keep)
+        np.copyto(target, np.where(seek, slot + self._first_candidate, -1), where=~keep)
         return target
+
+    def _reach_in(self, envs: Envs) -> np.ndarray:
+        """Each slot's reach in copies ``envs`` for their units' current commands and lives."""
+        alive = self.alive[envs][:, self._candidates]
+        return np.where(alive, self._reach_by[self.command[envs], self._unit_rows], -np.inf)

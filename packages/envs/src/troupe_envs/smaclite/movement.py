@@ -25,7 +25,8 @@ from troupe_envs.smaclite.maps import MapSpec
 if TYPE_CHECKING:
     from troupe_envs.smaclite.battle import Battle
 
-OVERLAP = 1e-6  # discs closer than this overlap (the pairwise distances are float32s)
+OVERLAP = 4e-5  # discs closer than this overlap (twice the push's grid: :meth:`PairLayout.grid`)
+DIRECTION_RESOLUTION = 1e-4  # the grid of the directions a unit walks around
 CROWDED = 0.1  # an overlap this deep gets another separation pass in the same tick ...
 MAX_PASSES = 3  # ... up to this many
 _NONE = np.zeros(0, np.int64)
@@ -114,17 +115,20 @@ class Terrain:
         return (field.take(row) >= self.radius) | self.flying
 
 
-def slide(b: Battle, step: np.ndarray, target: np.ndarray) -> np.ndarray:
+def slide(b: Battle, step: np.ndarray, target: np.ndarray, target_pair: np.ndarray, has: np.ndarray) -> np.ndarray:
     """``step`` (``[copies, 2, units]``) without its part towards the ground units it would run into.
 
     A pair would collide when the two close in on each other (along the line
     between them) by more than their gap in this step; each unit of such a pair
     drops the part of its step towards the other (its target aside: chasers stop
     at weapon range by themselves), and so walks around instead of pushing.
+    ``target`` and ``target_pair`` are each unit's target (0 where it ``has``
+    none) and the pair it makes with it.
     """
-    dist = b.dist
-    ahead = np.einsum("eki,ekij->eij", step.astype(np.float32), b.diff)  # how far i walks to j, times the distance
-    closing = ahead + ahead.transpose(0, 2, 1)  # diff is antisymmetric: minus how far j walks towards i
+    dist, pairs = b.dist, b.pairs
+    # how much faster the first unit walks towards the second than the second does towards the first
+    approach = pairs.offsets(-step.astype(np.float32))
+    closing = np.einsum("ekp,ekp->ep", approach, b.diff)  # ... times the distance
     gap = dist - b.pair_radius32
     np.maximum(gap, b.pair_zeros, out=gap)
     gap *= dist
@@ -132,8 +136,17 @@ def slide(b: Battle, step: np.ndarray, target: np.ndarray) -> np.ndarray:
     blocking &= b.solid_pairs
     if not np.count_nonzero(blocking):
         return step
-    blocking.reshape(-1)[b.pair_base + np.maximum(target, 0)] &= target < 0
-    towards = np.einsum("eij,ekij->eki", blocking / dist, b.diff).astype(np.float64)
+    weight = np.divide(blocking, dist)
+    weight *= b.slide_scale
+    ahead = weight[:, None, :] * b.diff  # each blocking pair's direction from its first unit, on the grid
+    np.rint(ahead, out=ahead)
+    towards = pairs.to_units(ahead, b.slide_matrix)
+    chasing = blocking.take(b.pair_rows + target_pair) & has
+    if np.count_nonzero(chasing):  # a unit does not walk around its own target
+        own = ahead.take(b.pair_planes + target_pair[:, None, :])
+        own *= (pairs.towards.take(b._unit_pairs + target) * chasing)[:, None, :]
+        towards -= own
+    towards = towards.astype(np.float64)
     towards /= np.maximum(np.sqrt(np.einsum("eki,eki->ei", towards, towards)), 1e-9)[:, None]
     into = np.maximum(np.einsum("eki,eki->ei", step, towards), 0.0)
     step -= into[:, None] * towards
@@ -163,17 +176,21 @@ def _push(b: Battle, envs: Envs, diff: np.ndarray, dist: np.ndarray) -> tuple[np
     solid = b.solid_pairs if envs is ALL else b.solid_pairs[envs]
     overlap = b.pair_radius32 - dist
     overlap *= solid
-    deepest = np.maximum.reduce(overlap, axis=(1, 2))
+    deepest = np.maximum.reduce(overlap, axis=1)
     overlapping = deepest > OVERLAP
     b.overlapping[envs] = overlapping
     if not np.count_nonzero(overlapping):
         return _NONE, _NONE
     np.maximum(overlap, b.pair_zeros[: len(overlap)], out=overlap)
-    overlap *= b.give_way
+    overlap *= b.push_scale
     overlap /= dist
     if not overlapping.all():
         overlap[~overlapping] = 0.0
+    push = overlap[:, None, :] * diff  # each pair's overlap along its offset, on the grid
+    np.rint(push, out=push)
+    push = b.pairs.to_units(push, b.push_matrix)
+    push *= 1.0 / b.push_scale
     old = b.xy[envs]
-    b.xy[envs] = b.terrain.place(old, old - np.einsum("eij,ekij->eki", overlap, diff))
+    b.xy[envs] = b.terrain.place(old, old + push)
     moved = np.flatnonzero(overlapping)
     return moved, deepest[moved]
