@@ -83,13 +83,15 @@ class Battle:
         self.pair_zeros = np.zeros((E, pairs.n_pairs), np.float32)
         # the sums over pairs of :mod:`movement`, on grids where they are exact: a direction goes to a pair's
         # first unit and, reversed, to its second (:func:`movement.slide`); an overlap pushes each unit of a pair
-        # back by half (a unit against a static one: all of it, the static one not at all)
+        # back by half (a unit against a static one: all of it, the static one not at all), the push's matrix
+        # taking the overlaps off their grid (its entries divided by the grid's scale, still powers of two)
         self.slide_scale, dtype = pairs.grid(1.01, movement.DIRECTION_RESOLUTION)
         self.slide_matrix = pairs.scatter_matrix(1.0, -1.0, dtype)
         self.push_scale, dtype = pairs.grid(1.01 * float(self.pair_radius32.max(initial=0)), movement.OVERLAP / 2)
         weight = self.mobile.astype(np.float64)
         give_way = weight[:, None] / np.maximum(weight[:, None] + weight[None, :], 1e-9)
-        self.push_matrix = pairs.scatter_matrix(-give_way[first, second], give_way[second, first], dtype)
+        share = give_way / self.push_scale
+        self.push_matrix = pairs.scatter_matrix(-share[first, second], share[second, first], dtype)
         same_team = ~self.opponent & ~np.eye(U, dtype=bool)
         # whom a unit may target: opponents, or (medivacs) the biological allies it may heal
         self.seeks = np.where(self.healer[:, None], same_team & self.biological[None, :], self.opponent)

@@ -189,7 +189,6 @@ def _push(b: Battle, envs: Envs, diff: np.ndarray, dist: np.ndarray) -> tuple[np
     push = overlap[:, None, :] * diff  # each pair's overlap along its offset, on the grid
     np.rint(push, out=push)
     push = b.pairs.to_units(push, b.push_matrix)
-    push *= 1.0 / b.push_scale
     old = b.xy[envs]
     b.xy[envs] = b.terrain.place(old, old + push)
     moved = np.flatnonzero(overlapping)

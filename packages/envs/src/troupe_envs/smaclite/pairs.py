@@ -68,8 +68,9 @@ class PairLayout:
 
     def grid(self, bound: float, resolution: float) -> tuple[float, type]:
         """A power-of-two ``scale`` and a float type in which terms up to ``bound`` in magnitude, times ``scale``
-        and rounded to integers (``resolution`` or finer), sum exactly over any unit's pairs with the entries of a
-        :meth:`scatter_matrix` (up to 1 in magnitude): float32 where it can, else float64."""
+        and rounded to integers (``resolution`` or finer), sum exactly over any unit's pairs through a
+        :meth:`scatter_matrix` whose shares are 0 or ±1 or ±1/2 (or those divided by ``scale``, which takes the
+        sums off the grid): float32 where it can, else float64."""
         for dtype, mantissa in ((np.float32, 24), (np.float64, 53)):
             # (units - 1) terms, and halves of them (entries of 1/2): all partial sums below 2**(mantissa - 1)
             scale = 2.0 ** np.floor(np.log2(2.0 ** (mantissa - 2) / (max(self.n_units - 1, 1) * bound)))
