@@ -95,24 +95,26 @@ class Terrain:
         np.minimum(np.maximum(new, self.lower, out=new), self.upper, out=new)
         if not self.walls:
             return new
-        ok = self._clear(new[:, 0], new[:, 1])
+        ok = self._clear(new[:, 0], new[:, 1], self.radius, self.flying)
         if ok.all():
             return new
         # a blocked unit keeps the axis that is clear (x first), or stays
-        x_ok = self._clear(new[:, 0], old[:, 1])
-        y_ok = self._clear(old[:, 0], new[:, 1]) & ~x_ok
-        new[:, 1] = np.where(ok | y_ok, new[:, 1], old[:, 1])
-        new[:, 0] = np.where(ok | x_ok, new[:, 0], old[:, 0])
+        copy, unit = np.nonzero(~ok)
+        x, y, old_x, old_y = new[copy, 0, unit], new[copy, 1, unit], old[copy, 0, unit], old[copy, 1, unit]
+        x_ok = self._clear(x, old_y, self.radius[unit], self.flying[unit])
+        y_ok = self._clear(old_x, y, self.radius[unit], self.flying[unit]) & ~x_ok
+        new[copy, 1, unit] = np.where(y_ok, y, old_y)
+        new[copy, 0, unit] = np.where(x_ok, x, old_x)
         return new
 
-    def _clear(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Whether discs centred at ``x``, ``y`` (``[copies, units]``) stand clear of walls (flying units always do)."""
+    def _clear(self, x: np.ndarray, y: np.ndarray, radius: np.ndarray, flying: np.ndarray) -> np.ndarray:
+        """Whether discs of ``radius`` centred at ``x``, ``y`` stand clear of walls (``flying`` ones always do)."""
         field = self.clearance
         col = np.minimum((x * FIELD_RES).astype(np.int64), field.shape[1] - 1)
         row = np.minimum((y * FIELD_RES).astype(np.int64), field.shape[0] - 1)
         row *= field.shape[1]
         row += col
-        return (field.take(row) >= self.radius) | self.flying
+        return (field.take(row) >= radius) | flying
 
 
 def slide(b: Battle, step: np.ndarray, target: np.ndarray, target_pair: np.ndarray, has: np.ndarray) -> np.ndarray:
