@@ -1,8 +1,10 @@
 """The battle simulation over a batch of copies: unit discs that move, collide, shoot, heal and die, 16 ticks/s.
 
 Every state array has the copies on its first axis and the units (allies
-first: they are the agents, then the enemies) on its second; a tick is a few
-dozen numpy operations over the whole batch.
+first: they are the agents, then the enemies) on its second; the pairwise
+ones (distances, offsets, who collides) have each pair of units once on their
+last axis (:mod:`~troupe_envs.smaclite.pairs`).  A tick is a few dozen numpy
+operations over the whole batch.
 
 Every unit keeps a command: ``IDLE`` (stands, and fires at an opponent that is
 already within its weapon range), ``MOVE`` (walks to a point), ``ATTACK``
@@ -112,19 +114,19 @@ class Battle:
         # whom each unit chooses its targets among, as ``[unit, slot]`` arrays (padded to the larger team): the
         # opponents, medivacs their own team; unit ``_first_candidate[i] + k`` in slot k
         nA, K = self.n_agents, max(self.n_agents, self.n_enemies)
-        self._first_candidate = np.where(self.team == 0, nA, 0)
-        self._first_candidate[self.healers] = np.where(self.team[self.healers] == 0, 0, nA)
+        self._unit_rows = np.arange(U)
+        candidate_team = np.where(self.healer, self.team, 1 - self.team)  # opponents; medivacs: their own team
+        self._first_candidate = np.where(candidate_team == 1, nA, 0)
+        last_candidate = np.where(candidate_team == 1, U, nA)
         slots = self._first_candidate[:, None] + np.arange(K)
         self._candidates = np.minimum(slots, U - 1)
-        padding = slots >= np.where(self._first_candidate == nA, U, nA)[:, None]
         #: each slot's reach by the unit's command, ``[command, unit, slot]`` (-inf in the padding)
-        self._reach_by = np.where(padding, -np.inf, reach[:, np.arange(U)[:, None], self._candidates])
-        # a medivac's candidates, its own team, and their pairs with it
-        self._patients = [
-            (h, self._candidates[h, :n], self.pairs.index[h, self._candidates[h, :n]])
-            for h, n in ((h, self.n_agents if self.team[h] == 0 else self.n_enemies) for h in self.healers)
-        ]
-        self._unit_rows = np.arange(U)
+        self._reach_by = np.where(
+            slots >= last_candidate[:, None], -np.inf, reach[:, self._unit_rows[:, None], self._candidates]
+        )
+        # a medivac's candidates (its own team) and their pairs with it
+        team = lambda h: np.arange(self._first_candidate[h], last_candidate[h])  # noqa: E731
+        self._patients = [(h, team(h), self.pairs.index[h, team(h)]) for h in self.healers]
         #: each slot's reach for the current commands and lives
         self._reach_now = np.full((E, U, K), -np.inf, np.float32)
         self._stale = np.ones(E, bool)  # the copies whose reach must be worked out again
@@ -136,12 +138,11 @@ class Battle:
         self.ground = ~self.flying
         self.terrain = movement.Terrain(spec, self.radius, self.flying)
         # offsets into flattened arrays: (copy, pair 0) of [E, P] ones, (copy, axis, pair 0) of [E, 2, P] ones,
-        # (copy, axis, unit 0) of [E, 2, U] ones, (copy, unit 0) of [E, U] ones and (unit, unit 0) of [U, U] ones
+        # (copy, axis, unit 0) of [E, 2, U] ones and (unit, unit 0) of [U, U] ones
         P = pairs.n_pairs
         self.pair_rows = (np.arange(E) * P)[:, None]
         self.pair_planes = (np.arange(E * 2) * P).reshape(E, 2, 1)
         self._planes = (np.arange(E * 2) * U).reshape(E, 2, 1)
-        self._unit_cells = (np.arange(E) * U)[:, None]
         self._unit_pairs = np.arange(U) * U
         self._slot_cells = (np.arange(E * U) * K).reshape(E, U)  # (copy, unit, slot 0) in a flat [E, U, K] array
         self._move_x, self._move_y = MOVE_AMOUNT * DIRECTIONS[:, 0], MOVE_AMOUNT * DIRECTIONS[:, 1]
