@@ -143,7 +143,7 @@ class Battle:
         self.pair_rows = (np.arange(E) * P)[:, None]
         self.pair_planes = (np.arange(E * 2) * P).reshape(E, 2, 1)
         self._planes = (np.arange(E * 2) * U).reshape(E, 2, 1)
-        self._unit_pairs = np.arange(U) * U
+        self.unit_pairs = np.arange(U) * U
         self._slot_cells = (np.arange(E * U) * K).reshape(E, U)  # (copy, unit, slot 0) in a flat [E, U, K] array
         self._move_x, self._move_y = MOVE_AMOUNT * DIRECTIONS[:, 0], MOVE_AMOUNT * DIRECTIONS[:, 1]
         # the state of every copy; positions as planes of x and y, ``[copy, axis, unit]``
@@ -252,7 +252,7 @@ class Battle:
         target = self._choose_targets()
         has = target >= 0
         t = np.maximum(target, 0)
-        target_pair = self.pairs.index.take(self._unit_pairs + t)
+        target_pair = self.pairs.index.take(self.unit_pairs + t)
         edge_t = self.dist.take(self.pair_rows + target_pair) - self.radius - self.radius[t]
         in_range = (edge_t <= self.weapon_range) & has
         ready = (self.cooldown <= 0) & in_range

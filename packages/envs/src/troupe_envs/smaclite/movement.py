@@ -146,7 +146,7 @@ def slide(b: Battle, step: np.ndarray, target: np.ndarray, target_pair: np.ndarr
     chasing = blocking.take(b.pair_rows + target_pair) & has
     if np.count_nonzero(chasing):  # a unit does not walk around its own target
         own = ahead.take(b.pair_planes + target_pair[:, None, :])
-        own *= (pairs.towards.take(b._unit_pairs + target) * chasing)[:, None, :]
+        own *= (pairs.towards.take(b.unit_pairs + target) * chasing)[:, None, :]
         towards -= own
     towards = towards.astype(np.float64)
     towards /= np.maximum(np.sqrt(np.einsum("eki,eki->ei", towards, towards)), 1e-9)[:, None]
