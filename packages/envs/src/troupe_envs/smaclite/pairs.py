@@ -56,7 +56,9 @@ class PairLayout:
 
     def offsets(self, x: np.ndarray) -> np.ndarray:
         """``x[..., second] - x[..., first]`` for every pair (``x``: float32 ``[..., units]``), each one rounding."""
-        return (x.reshape(-1, self.n_units) @ self._offsets).reshape(*x.shape[:-1], self.n_pairs)
+        if x.size <= 2 * self.n_units:  # one copy: two gathers cost less than the product's set-up, same bits
+            return x.take(self.second, axis=-1) - x.take(self.first, axis=-1)
+        return np.dot(x.reshape(-1, self.n_units), self._offsets).reshape((*x.shape[:-1], self.n_pairs))
 
     def scatter_matrix(self, first_share: np.ndarray, second_share: np.ndarray, dtype: type) -> np.ndarray:
         """The ``[pairs, units]`` matrix for :meth:`to_units` that gives pair p's first unit ``first_share[p]``
@@ -82,5 +84,7 @@ class PairLayout:
     def to_units(terms: np.ndarray, matrix: np.ndarray) -> np.ndarray:
         """Each unit's sum of its pairs' integer-valued ``terms`` (``[..., pairs]``, rounded to a :meth:`grid`)
         through a :meth:`scatter_matrix` of the grid's float type."""
-        rows = terms.reshape(-1, matrix.shape[0]).astype(matrix.dtype, copy=False)
-        return (rows @ matrix).reshape(*terms.shape[:-1], matrix.shape[1])
+        rows = terms.reshape(-1, matrix.shape[0])
+        if rows.dtype != matrix.dtype:
+            rows = rows.astype(matrix.dtype)
+        return np.dot(rows, matrix).reshape((*terms.shape[:-1], matrix.shape[1]))
