@@ -96,7 +96,7 @@ class Battle:
         self.push_matrix = pairs.scatter_matrix(-share[first, second], share[second, first], dtype)
         same_team = ~self.opponent & ~np.eye(U, dtype=bool)
         # whom a unit may target: opponents, or (medivacs) the biological allies it may heal
-        self.seeks = np.where(self.healer[:, None], same_team & self.biological[None, :], self.opponent)
+        seeks = np.where(self.healer[:, None], same_team & self.biological[None, :], self.opponent)
         # how far (centre to centre) a unit's target may be, by the unit's command: an idle unit keeps and looks
         # for targets within its weapon range (edge to edge), an attack-moving one within sight (medivacs: their
         # reach), an attacking or healing one keeps its target wherever it goes; moving and dead ones have none;
@@ -106,8 +106,7 @@ class Battle:
         reach[IDLE] = in_range
         reach[ATTACK_MOVE] = np.where(self.healer[:, None], in_range, SIGHT_RANGE)
         reach[ATTACK] = reach[HEAL] = np.inf
-        reach[:, ~self.seeks] = -np.inf
-        self._reach = reach
+        reach[:, ~seeks] = -np.inf
         self.any_healer = bool(self.healer.any())
         self.any_shield = bool((self.shield_max > 0).any())
         self.healers = np.flatnonzero(self.healer).tolist()
@@ -143,7 +142,7 @@ class Battle:
         self.pair_rows = (np.arange(E) * P)[:, None]
         self.pair_planes = (np.arange(E * 2) * P).reshape(E, 2, 1)
         self._planes = (np.arange(E * 2) * U).reshape(E, 2, 1)
-        self.unit_pairs = np.arange(U) * U
+        self._unit_pairs = np.arange(U) * U
         self._slot_cells = (np.arange(E * U) * K).reshape(E, U)  # (copy, unit, slot 0) in a flat [E, U, K] array
         self._move_x, self._move_y = MOVE_AMOUNT * DIRECTIONS[:, 0], MOVE_AMOUNT * DIRECTIONS[:, 1]
         # the state of every copy; positions as planes of x and y, ``[copy, axis, unit]``
@@ -252,7 +251,8 @@ class Battle:
         target = self._choose_targets()
         has = target >= 0
         t = np.maximum(target, 0)
-        target_pair = self.pairs.index.take(self.unit_pairs + t)
+        target_cell = self._unit_pairs + t  # (unit, its target) in a flat [U, U] array
+        target_pair = self.pairs.index.take(target_cell)
         edge_t = self.dist.take(self.pair_rows + target_pair) - self.radius - self.radius[t]
         in_range = (edge_t <= self.weapon_range) & has
         ready = (self.cooldown <= 0) & in_range
@@ -281,7 +281,7 @@ class Battle:
                 command[arrived] = IDLE
                 self._stale |= np.logical_or.reduce(arrived, axis=1)
             step = delta * (step / np.maximum(length, 1e-9))[:, None]
-            movement.move(self, movement.slide(self, step, t, target_pair, has))
+            movement.move(self, movement.slide(self, step, target_cell, target_pair, has))
         elif np.count_nonzero(self.overlapping):
             movement.move(self, None)
         np.maximum(self.cooldown - DT, 0.0, out=self.cooldown)

@@ -117,15 +117,16 @@ class Terrain:
         return (field.take(row) >= radius) | flying
 
 
-def slide(b: Battle, step: np.ndarray, target: np.ndarray, target_pair: np.ndarray, has: np.ndarray) -> np.ndarray:
+def slide(b: Battle, step: np.ndarray, target_cell: np.ndarray, target_pair: np.ndarray, has: np.ndarray) -> np.ndarray:
     """``step`` (``[copies, 2, units]``) without its part towards the ground units it would run into.
 
     A pair would collide when the two close in on each other (along the line
     between them) by more than their gap in this step; each unit of such a pair
     drops the part of its step towards the other (its target aside: chasers stop
     at weapon range by themselves), and so walks around instead of pushing.
-    ``target`` and ``target_pair`` are each unit's target (0 where it ``has``
-    none) and the pair it makes with it.
+    ``target_cell`` and ``target_pair`` are each unit's entry ``(unit, target)``
+    in a flat units-by-units array (target 0 where it ``has`` none) and the pair
+    it makes with its target.
     """
     dist, pairs = b.dist, b.pairs
     # how much faster the first unit walks towards the second than the second does towards the first
@@ -146,7 +147,7 @@ def slide(b: Battle, step: np.ndarray, target: np.ndarray, target_pair: np.ndarr
     chasing = blocking.take(b.pair_rows + target_pair) & has
     if np.count_nonzero(chasing):  # a unit does not walk around its own target
         own = ahead.take(b.pair_planes + target_pair[:, None, :])
-        own *= (pairs.towards.take(b.unit_pairs + target) * chasing)[:, None, :]
+        own *= (pairs.towards.take(target_cell) * chasing)[:, None, :]
         towards -= own
     towards = towards.astype(np.float64)
     towards /= np.maximum(np.sqrt(np.einsum("eki,eki->ei", towards, towards)), 1e-9)[:, None]
