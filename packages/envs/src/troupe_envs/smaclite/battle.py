@@ -144,6 +144,7 @@ class Battle:
         self._planes = (np.arange(E * 2) * U).reshape(E, 2, 1)
         self._unit_pairs = np.arange(U) * U
         self._slot_cells = (np.arange(E * U) * K).reshape(E, U)  # (copy, unit, slot 0) in a flat [E, U, K] array
+        self._slot_starts = self._slot_cells.reshape(-1)  # (row, slot 0) in a flat [rows, K] array
         self._move_x, self._move_y = MOVE_AMOUNT * DIRECTIONS[:, 0], MOVE_AMOUNT * DIRECTIONS[:, 1]
         # the state of every copy; positions as planes of x and y, ``[copy, axis, unit]``
         self.xy = np.zeros((E, 2, U))
@@ -319,16 +320,22 @@ class Battle:
             valid[:, h, : len(team)] &= self.hp[:, team] < self.hp_max[team]
         has = target >= 0
         keep = valid.take(self._slot_cells + np.maximum(target - self._first_candidate, 0)) & has
-        with np.errstate(divide="ignore"):  # the distances (all > 0) where valid, inf elsewhere; non-negative
-            # float32s order as their bits do, and numpy's argmin of int32s is the faster
-            slot = np.divide(cand, valid).view(np.int32).argmin(axis=2)
-        seek = valid.take(self._slot_cells + slot) & _SEEKS[command]  # the nearest is valid when any is
+        search = np.flatnonzero(_SEEKS[command] > keep)  # the (copy, unit) rows that look for a target
         dropped = has > keep
         if np.count_nonzero(dropped):
+            target[dropped] = -1
             idle = dropped & _ORDERED[command]
             command[idle] = IDLE
             self._stale |= np.logical_or.reduce(idle, axis=1)
-        np.copyto(target, np.where(seek, slot + self._first_candidate, -1), where=~keep)
+        if search.size:
+            K = cand.shape[2]
+            valid = valid.reshape(-1, K).take(search, axis=0)
+            with np.errstate(divide="ignore"):  # the distances (all > 0) where valid, inf elsewhere; non-negative
+                # float32s order as their bits do, and numpy's argmin of int32s is the faster
+                slot = np.divide(cand.reshape(-1, K).take(search, axis=0), valid).view(np.int32).argmin(axis=1)
+            found = valid.reshape(-1).take(self._slot_starts[: len(search)] + slot)  # the nearest is valid when any is
+            first = self._first_candidate.take(search % self.n_units)
+            target.reshape(-1)[search] = np.where(found, slot + first, -1)
         return target
 
     def _reach_in(self, envs: Envs) -> np.ndarray:
