@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from troupe_envs._utils.batched import ALL, Envs
+from troupe_envs._utils.einsum import einsum
 from troupe_envs.smaclite import combat, movement
 from troupe_envs.smaclite.maps import MapSpec
 from troupe_envs.smaclite.pairs import PairLayout
@@ -239,7 +240,7 @@ class Battle:
         and no distance is 0."""
         diff = self.pairs.offsets(self.xy[envs].astype(np.float32))
         diff[:, 0] += TIE
-        dist = np.einsum("ekp,ekp->ep", diff, diff)
+        dist = einsum("ekp,ekp->ep", diff, diff)
         np.sqrt(dist, out=dist)
         if envs is ALL:
             self.diff, self.dist = diff, dist
@@ -273,7 +274,7 @@ class Battle:
         if np.count_nonzero(walking):
             goal = np.where(chase[:, None], self.xy.take(self._planes + t[:, None]), self.point)
             delta = goal - self.xy
-            length = np.sqrt(np.einsum("eki,eki->ei", delta, delta))
+            length = np.sqrt(einsum("eki,eki->ei", delta, delta))
             room = np.where(chase, edge_t - self.weapon_range + 1e-3, length)
             stride = self.speed * DT
             step = np.minimum(np.maximum(room, 0.0), stride) * walking

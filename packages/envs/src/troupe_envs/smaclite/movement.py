@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from troupe_envs._utils.batched import ALL, Envs
+from troupe_envs._utils.einsum import einsum
 from troupe_envs.smaclite.maps import MapSpec
 
 if TYPE_CHECKING:
@@ -131,7 +132,7 @@ def slide(b: Battle, step: np.ndarray, target_cell: np.ndarray, target_pair: np.
     dist, pairs = b.dist, b.pairs
     # how much faster the first unit walks towards the second than the second does towards the first
     approach = pairs.offsets(-step.astype(np.float32))
-    closing = np.einsum("ekp,ekp->ep", approach, b.diff)  # ... times the distance
+    closing = einsum("ekp,ekp->ep", approach, b.diff)  # ... times the distance
     gap = dist - b.pair_radius32
     np.maximum(gap, b.pair_zeros, out=gap)
     gap *= dist
@@ -150,8 +151,8 @@ def slide(b: Battle, step: np.ndarray, target_cell: np.ndarray, target_pair: np.
         own *= (pairs.towards.take(target_cell) * chasing)[:, None, :]
         towards -= own
     towards = towards.astype(np.float64)
-    towards /= np.maximum(np.sqrt(np.einsum("eki,eki->ei", towards, towards)), 1e-9)[:, None]
-    into = np.maximum(np.einsum("eki,eki->ei", step, towards), 0.0)
+    towards /= np.maximum(np.sqrt(einsum("eki,eki->ei", towards, towards)), 1e-9)[:, None]
+    into = np.maximum(einsum("eki,eki->ei", step, towards), 0.0)
     step -= into[:, None] * towards
     return step
 

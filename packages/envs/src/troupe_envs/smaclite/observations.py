@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from troupe_envs._utils.batched import ALL, Envs
+from troupe_envs._utils.einsum import einsum
 from troupe_envs.smaclite.battle import DIRECTIONS, MOVE_AMOUNT, SHOOT_RANGE, SIGHT_RANGE, Battle
 
 
@@ -68,7 +69,7 @@ class Observer:
         nA = b.n_agents
         xy = b.xy[envs]
         diff = xy[:, :, None, :] - xy[:, :, :nA, None]  # [copy, axis, agent, unit]
-        dist = np.sqrt(np.einsum("ekij,ekij->eij", diff, diff))
+        dist = np.sqrt(einsum("ekij,ekij->eij", diff, diff))
         alive = b.alive[envs]
         live = alive[:, :nA]
         masks = np.zeros((len(xy), nA, self.n_actions), np.int8)
