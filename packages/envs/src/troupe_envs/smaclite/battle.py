@@ -268,7 +268,7 @@ class Battle:
         # where each unit walks this tick: after its target until in range, or to its point
         command = self.command  # the fallen are DEAD now
         if np.count_nonzero(self._solid_stale):
-            self.update_solid(np.flatnonzero(self._solid_stale))
+            self.update_solid(self._solid_stale.nonzero()[0])
         chase = (has & _CHASES[command]) > in_range
         walking = (chase | (_TO_POINT[command] > has)) & self.mobile
         if np.count_nonzero(walking):
@@ -306,7 +306,7 @@ class Battle:
             if self._stale.all():
                 self._reach_now = self._reach_in(ALL)
             else:
-                envs = np.flatnonzero(self._stale)
+                envs = self._stale.nonzero()[0]
                 self._reach_now[envs] = self._reach_in(envs)
             self._stale[:] = False
         nA, nE = self.n_agents, self.n_enemies
@@ -321,7 +321,7 @@ class Battle:
             valid[:, h, : len(team)] &= self.hp[:, team] < self.hp_max[team]
         has = target >= 0
         keep = valid.take(self._slot_cells + np.maximum(target - self._first_candidate, 0)) & has
-        search = np.flatnonzero(_SEEKS[command] > keep)  # the (copy, unit) rows that look for a target
+        search = (_SEEKS[command] > keep).reshape(-1).nonzero()[0]  # the (copy, unit) rows that look for a target
         dropped = has > keep
         if np.count_nonzero(dropped):
             target[dropped] = -1
@@ -331,9 +331,10 @@ class Battle:
         if search.size:
             K = cand.shape[2]
             valid = valid.reshape(-1, K).take(search, axis=0)
-            with np.errstate(divide="ignore"):  # the distances (all > 0) where valid, inf elsewhere; non-negative
-                # float32s order as their bits do, and numpy's argmin of int32s is the faster
-                slot = np.divide(cand.reshape(-1, K).take(search, axis=0), valid).view(np.int32).argmin(axis=1)
+            # the distances where valid, inf elsewhere: non-negative float32s order as their bits do, and numpy's
+            # argmin of int32s is the faster
+            dist = np.where(valid, cand.reshape(-1, K).take(search, axis=0), np.float32(np.inf))
+            slot = dist.view(np.int32).argmin(axis=1)
             found = valid.reshape(-1).take(self._slot_starts[: len(search)] + slot)  # the nearest is valid when any is
             first = self._first_candidate.take(search % self.n_units)
             target.reshape(-1)[search] = np.where(found, slot + first, -1)

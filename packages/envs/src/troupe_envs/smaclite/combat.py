@@ -50,7 +50,7 @@ def fire(b: Battle, ready: np.ndarray, counter: np.ndarray) -> None:
     most = int(count.max())
     order = ready.argmax(axis=1)[:, None] if most == 1 else fire_order(b.keys, counter, ready)
     for rank in range(most):
-        copies = np.flatnonzero(count > rank)
+        copies = (count > rank).nonzero()[0]
         _shoot(b, copies, order[copies, rank])
 
 
@@ -146,7 +146,7 @@ def _take_volleys(
 def heal(b: Battle, healing: np.ndarray) -> None:
     """The ``healing`` medivacs (a ``[copies, units]`` mask) heal their targets for a tick, paying energy."""
     for m in b.healers:
-        copies = np.flatnonzero(healing[:, m])
+        copies = healing[:, m].nonzero()[0]
         if not copies.size:
             continue
         target = b.target[copies, m]

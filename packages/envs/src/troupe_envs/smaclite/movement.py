@@ -195,5 +195,5 @@ def _push(b: Battle, envs: Envs, diff: np.ndarray, dist: np.ndarray) -> tuple[np
     push = b.pairs.to_units(push, b.push_matrix)
     old = b.xy[envs]
     b.xy[envs] = b.terrain.place(old, old + push)
-    moved = np.flatnonzero(overlapping)
+    moved = overlapping.nonzero()[0]
     return moved, deepest[moved]
