@@ -71,6 +71,7 @@ class Battle:
         self.healer = np.array([t.healer for t in types])
         self.flying = np.array([t.flying for t in types])
         self.mobile = self.speed > 0  # spine crawlers do not move
+        self._stride = self.speed * DT  # the farthest a unit walks in a tick
         self.biological = np.array(["biological" in t.attributes for t in types])
         self.line_splash = np.array([t.splash == "line" for t in types])
         self.burst = np.array([t.splash == "burst" for t in types])
@@ -276,9 +277,8 @@ class Battle:
             delta = goal - self.xy
             length = np.sqrt(einsum("eki,eki->ei", delta, delta))
             room = np.where(chase, edge_t - self.weapon_range + 1e-3, length)
-            stride = self.speed * DT
-            step = np.minimum(np.maximum(room, 0.0), stride) * walking
-            arrived = (length <= stride) & walking & (command == MOVE)
+            step = np.minimum(np.maximum(room, 0.0), self._stride) * walking
+            arrived = (length <= self._stride) & walking & (command == MOVE)
             if np.count_nonzero(arrived):
                 command[arrived] = IDLE
                 self._stale |= np.logical_or.reduce(arrived, axis=1)

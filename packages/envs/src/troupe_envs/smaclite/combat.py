@@ -140,7 +140,7 @@ def _take_volleys(
         absorbed = np.minimum(shield, hit)
         shield -= absorbed
         rest = hit - absorbed
-        hp -= np.where(rest > 0, np.maximum(rest - armor, np.where(absorbed == 0, 0.5, 0.0)), 0.0)
+        hp -= np.maximum(rest - armor, 0.5 * (absorbed == 0)) * (rest > 0)  # (masks by products: faster than where)
 
 
 def heal(b: Battle, healing: np.ndarray) -> None:

@@ -97,7 +97,7 @@ class Terrain:
         if not self.walls:
             return new
         ok = self._clear(new[:, 0], new[:, 1], self.radius, self.flying)
-        if ok.all():
+        if np.count_nonzero(ok) == ok.size:
             return new
         # a blocked unit keeps the axis that is clear (x first), or stays
         copy, unit = np.nonzero(~ok)
@@ -183,12 +183,13 @@ def _push(b: Battle, envs: Envs, diff: np.ndarray, dist: np.ndarray) -> tuple[np
     deepest = np.maximum.reduce(overlap, axis=1)
     overlapping = deepest > OVERLAP
     b.overlapping[envs] = overlapping
-    if not np.count_nonzero(overlapping):
+    n_overlapping = np.count_nonzero(overlapping)
+    if not n_overlapping:
         return _NONE, _NONE
     np.maximum(overlap, b.pair_zeros[: len(overlap)], out=overlap)
     overlap *= b.push_scale
     overlap /= dist
-    if not overlapping.all():
+    if n_overlapping < len(overlapping):
         overlap[~overlapping] = 0.0
     push = overlap[:, None, :] * diff  # each pair's overlap along its offset, on the grid
     np.rint(push, out=push)
