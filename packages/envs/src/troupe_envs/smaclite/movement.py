@@ -131,7 +131,7 @@ def slide(b: Battle, step: np.ndarray, target_cell: np.ndarray, target_pair: np.
     """
     dist, pairs = b.dist, b.pairs
     # how much faster the first unit walks towards the second than the second does towards the first
-    approach = pairs.offsets(-step.astype(np.float32))
+    approach = pairs.offsets(np.negative(step, dtype=np.float32))
     closing = einsum("ekp,ekp->ep", approach, b.diff)  # ... times the distance
     gap = dist - b.pair_radius32
     np.maximum(gap, b.pair_zeros, out=gap)
