@@ -58,6 +58,11 @@ class Observer:
         self.cooldown_scale = np.where(b.healer, np.maximum(b.energy_max, 1e-9), b.cooldown_max)
         self.size = np.array([spec.width, spec.height])
         self._probe_x, self._probe_y = DIRECTIONS[:, 0] * (MOVE_AMOUNT / 2), DIRECTIONS[:, 1] * (MOVE_AMOUNT / 2)
+        # the pathable grid with a border of two closed cells (a probe reaches at most one unit past the map), flat
+        border = 2
+        open_ground = np.pad(spec.pathable, border, constant_values=False)
+        self._open, self._open_width = open_ground.reshape(-1), open_ground.shape[1]
+        self._open_origin = border * self._open_width + border  # the flat index of map cell (0, 0)
         E = b.num_envs
         self.diff = np.zeros((E, 2, nA, b.n_units))  # from each agent to each unit (x, then y), as last looked
         self.dist = np.zeros((E, nA, b.n_units))
@@ -89,13 +94,10 @@ class Observer:
     def can_move(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Whether the point half a move away from ``x``, ``y`` is open ground: ``[..., direction]`` (SMAC's move
         feasibility)."""
-        b = self.battle
-        x, y = x[..., None] + self._probe_x, y[..., None] + self._probe_y
-        h, w = b.pathable.shape
-        inside = (x >= 0) & (y >= 0) & (x < self.size[0]) & (y < self.size[1])
-        col = np.minimum(np.maximum(x.astype(np.int64), 0), w - 1)
-        row = np.minimum(np.maximum(y.astype(np.int64), 0), h - 1)
-        return inside & b.pathable[row, col]
+        x, y = np.floor(x[..., None] + self._probe_x), np.floor(y[..., None] + self._probe_y)
+        cell = y * self._open_width + x  # integers, exact in float64
+        cell += self._open_origin
+        return self._open.take(cell.astype(np.int64))
 
     def _health(self, envs: Envs) -> tuple[np.ndarray, np.ndarray]:
         b = self.battle
@@ -111,30 +113,34 @@ class Observer:
         hp, shield = self._health(envs)
         n = len(alive)
         obs = np.zeros((n, nA, self.obs_dim), np.float32)
-        # masks as float32s: numpy multiplies floats by a broadcast float 3x faster than by a broadcast bool
+        # masks as float32s: numpy multiplies floats by a float 3x faster than by a bool; each feature is written
+        # times the mask straight into its strided place (a mask over a whole block of features would run numpy's
+        # inner loop over a handful of features at a time)
         seen = (live[..., None] & alive[:, None, :] & (dist < SIGHT_RANGE)).astype(np.float32)
         # enemies
         k = 4 + nE * self.nf_enemy
         enemy = obs[..., 4:k].reshape(n, nA, nE, self.nf_enemy)
-        enemy[..., 0] = masks[..., 6 : 6 + nE]
-        enemy[..., 1] = dist[:, :, nA:] / SIGHT_RANGE
-        enemy[..., 2:4] = diff[:, :, :, nA:].transpose(0, 2, 3, 1) / SIGHT_RANGE
-        enemy[..., 4] = hp[:, None, nA:]
+        sees = seen[:, :, nA:]
+        np.multiply(masks[..., 6 : 6 + nE], sees, out=enemy[..., 0])
+        np.multiply(dist[:, :, nA:] / SIGHT_RANGE, sees, out=enemy[..., 1])
+        np.multiply(diff[:, 0, :, nA:] / SIGHT_RANGE, sees, out=enemy[..., 2])
+        np.multiply(diff[:, 1, :, nA:] / SIGHT_RANGE, sees, out=enemy[..., 3])
+        np.multiply(hp[:, None, nA:], sees, out=enemy[..., 4])
         if self.enemy_shield:
-            enemy[..., 5] = shield[:, None, nA:]
-        enemy[..., 5 + self.enemy_shield :] = self.type_onehot[nA:]
-        enemy *= seen[:, :, nA:, None]
+            np.multiply(shield[:, None, nA:], sees, out=enemy[..., 5])
+        np.multiply(self.type_onehot[nA:], sees[..., None], out=enemy[..., 5 + self.enemy_shield :])
         # the other allies
         o, rows = self.others, self._rows
         ally = obs[..., k : k + (nA - 1) * self.nf_ally].reshape(n, nA, nA - 1, self.nf_ally)
-        ally[..., 0] = 1.0
-        ally[..., 1] = dist[:, rows, o] / SIGHT_RANGE
-        ally[..., 2:4] = diff[:, :, rows, o].transpose(0, 2, 3, 1) / SIGHT_RANGE
-        ally[..., 4] = hp[:, o]
+        sees = seen[:, rows, o]
+        ally[..., 0] = sees
+        np.multiply(dist[:, rows, o] / SIGHT_RANGE, sees, out=ally[..., 1])
+        np.multiply(diff[:, 0, rows, o] / SIGHT_RANGE, sees, out=ally[..., 2])
+        np.multiply(diff[:, 1, rows, o] / SIGHT_RANGE, sees, out=ally[..., 3])
+        np.multiply(hp[:, o], sees, out=ally[..., 4])
         if self.ally_shield:
-            ally[..., 5] = shield[:, o]
-        ally[..., 5 + self.ally_shield :] = self.type_onehot[o]
-        ally *= seen[:, rows, o][..., None]
+            np.multiply(shield[:, o], sees, out=ally[..., 5])
+        np.multiply(self.type_onehot[o], sees[..., None], out=ally[..., 5 + self.ally_shield :])
         # itself
         own = obs[..., self.obs_dim - self.nf_own :]
         own[..., 0] = hp[:, :nA]
