@@ -273,6 +273,27 @@ def test_units_never_overlap_or_leave_open_ground():
 
 
 # ---------------------------------------------------------- observations
+@pytest.mark.parametrize("task", ["smaclite/corridor-v0", "smaclite/3s5z-v0", "smaclite/2s_vs_1sc-v0"])
+def test_move_masks_are_the_open_ground_half_a_move_away(task):
+    """At the map's edges, beside walls and on cell borders: a move is allowed where SMAC's probe point is open."""
+    env = troupe_envs.make(task)
+    env.reset(seed=0)
+    b = env.battle
+    nA, (h, w) = b.n_agents, b.pathable.shape
+    rng = np.random.default_rng(0)
+    probes = np.array([[0, 1], [0, -1], [1, 0], [-1, 0]])  # north, south, east, west: one unit (half a move)
+    for _ in range(40):
+        # anywhere on the map, often exactly on a cell border or a unit from the edge
+        spots = rng.uniform(0, [w, h], (nA, 2))
+        on_border = rng.random((nA, 2)) < 0.3
+        spots[on_border] = np.round(spots[on_border])
+        spots[rng.random(nA) < 0.2, 0] = rng.choice([0.0, 0.5, 1.0, w - 1.0, w - 0.5, w])
+        b.pos[:nA] = spots
+        masks = b.action_masks()
+        expected = b._open(spots[:, None, :] + probes)
+        np.testing.assert_array_equal(masks[:, 2:6].astype(bool), expected)
+
+
 def test_observation_and_state_at_a_known_state():
     env = troupe_envs.make("smaclite/3m-v0")
     env.reset(seed=0)

@@ -97,7 +97,8 @@ class Observer:
         x, y = np.floor(x[..., None] + self._probe_x), np.floor(y[..., None] + self._probe_y)
         cell = y * self._open_width + x  # integers, exact in float64
         cell += self._open_origin
-        return self._open.take(cell.astype(np.int64))
+        # (units stand on the map, so a probe is inside the border; "clip" only keeps a look-up from failing)
+        return self._open.take(cell.astype(np.int64), mode="clip")
 
     def _health(self, envs: Envs) -> tuple[np.ndarray, np.ndarray]:
         b = self.battle
