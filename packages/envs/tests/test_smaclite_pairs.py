@@ -1,4 +1,5 @@
-"""SMAC-lite's pair axis: every pair once, exact offsets, and unit sums whose bits do not depend on the batch."""
+"""SMAC-lite's pair axis: every pair once, exact offsets, unit sums whose bits do not depend on the batch; the hot
+loop's unwrapped einsum."""
 
 import numpy as np
 import pytest
@@ -57,3 +58,16 @@ def test_the_grid_falls_back_to_float64_and_refuses_what_no_float_sums():
     with pytest.raises(ValueError, match="no float type"):
         big.grid(2.0, 1e-14)
     assert repr(big) == "PairLayout(60 allies, 60 enemies: 7140 pairs)"
+
+
+@pytest.mark.parametrize("subscripts", ["ekp,ekp->ep", "eki,eki->ei", "ekij,ekij->eij"])
+def test_the_unwrapped_einsum_is_numpys(subscripts):
+    """The hot loop's ``einsum`` (numpy's C function, called without the wrapper) gives ``np.einsum``'s bits."""
+    from troupe_envs._utils.einsum import einsum
+
+    rng = np.random.default_rng(2)
+    shape = (7, 2, 5, 9) if subscripts.startswith("ekij") else (7, 2, 13)
+    for dtype in (np.float32, np.float64):
+        a, b = rng.standard_normal(shape).astype(dtype), rng.standard_normal(shape).astype(dtype)
+        np.testing.assert_array_equal(einsum(subscripts, a, b), np.einsum(subscripts, a, b))
+        assert einsum(subscripts, a, b).dtype == dtype
