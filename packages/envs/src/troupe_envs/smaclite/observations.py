@@ -118,30 +118,18 @@ class Observer:
         # times the mask straight into its strided place (a mask over a whole block of features would run numpy's
         # inner loop over a handful of features at a time)
         seen = (live[..., None] & alive[:, None, :] & (dist < SIGHT_RANGE)).astype(np.float32)
-        # enemies
-        k = 4 + nE * self.nf_enemy
+        k = 4 + nE * self.nf_enemy  # the enemies, then the other allies
         enemy = obs[..., 4:k].reshape(n, nA, nE, self.nf_enemy)
-        sees = seen[:, :, nA:]
-        np.multiply(masks[..., 6 : 6 + nE], sees, out=enemy[..., 0])
-        np.multiply(dist[:, :, nA:] / SIGHT_RANGE, sees, out=enemy[..., 1])
-        np.multiply(diff[:, 0, :, nA:] / SIGHT_RANGE, sees, out=enemy[..., 2])
-        np.multiply(diff[:, 1, :, nA:] / SIGHT_RANGE, sees, out=enemy[..., 3])
-        np.multiply(hp[:, None, nA:], sees, out=enemy[..., 4])
-        if self.enemy_shield:
-            np.multiply(shield[:, None, nA:], sees, out=enemy[..., 5])
-        np.multiply(self.type_onehot[nA:], sees[..., None], out=enemy[..., 5 + self.enemy_shield :])
-        # the other allies
+        self._write_units(
+            enemy, seen[:, :, nA:], masks[..., 6 : 6 + nE], dist[:, :, nA:], diff[:, 0, :, nA:], diff[:, 1, :, nA:],
+            hp[:, None, nA:], shield[:, None, nA:] if self.enemy_shield else None, self.type_onehot[nA:],
+        )  # fmt: skip
         o, rows = self.others, self._rows
         ally = obs[..., k : k + (nA - 1) * self.nf_ally].reshape(n, nA, nA - 1, self.nf_ally)
-        sees = seen[:, rows, o]
-        ally[..., 0] = sees
-        np.multiply(dist[:, rows, o] / SIGHT_RANGE, sees, out=ally[..., 1])
-        np.multiply(diff[:, 0, rows, o] / SIGHT_RANGE, sees, out=ally[..., 2])
-        np.multiply(diff[:, 1, rows, o] / SIGHT_RANGE, sees, out=ally[..., 3])
-        np.multiply(hp[:, o], sees, out=ally[..., 4])
-        if self.ally_shield:
-            np.multiply(shield[:, o], sees, out=ally[..., 5])
-        np.multiply(self.type_onehot[o], sees[..., None], out=ally[..., 5 + self.ally_shield :])
+        self._write_units(
+            ally, seen[:, rows, o], np.float32(1.0), dist[:, rows, o], diff[:, 0, rows, o], diff[:, 1, rows, o],
+            hp[:, o], shield[:, o] if self.ally_shield else None, self.type_onehot[o],
+        )  # fmt: skip
         # itself
         own = obs[..., self.obs_dim - self.nf_own :]
         own[..., 0] = hp[:, :nA]
@@ -151,6 +139,30 @@ class Observer:
         obs[..., :4] = masks[..., 2:6]
         obs *= live.astype(np.float32)[..., None]
         return obs
+
+    @staticmethod
+    def _write_units(
+        block: np.ndarray,
+        sees: np.ndarray,
+        first: np.ndarray,
+        dist: np.ndarray,
+        dx: np.ndarray,
+        dy: np.ndarray,
+        hp: np.ndarray,
+        shield: np.ndarray | None,
+        onehot: np.ndarray,
+    ) -> None:
+        """Fill a block of other units' features (``[copies, agents, units, features]``), each times ``sees``:
+        ``first`` (attackable; for allies 1), distance and x, y offsets over the sight range, health, shield
+        (None: the block has none), unit type."""
+        np.multiply(first, sees, out=block[..., 0])
+        np.multiply(dist / SIGHT_RANGE, sees, out=block[..., 1])
+        np.multiply(dx / SIGHT_RANGE, sees, out=block[..., 2])
+        np.multiply(dy / SIGHT_RANGE, sees, out=block[..., 3])
+        np.multiply(hp, sees, out=block[..., 4])
+        if shield is not None:
+            np.multiply(shield, sees, out=block[..., 5])
+        np.multiply(onehot, sees[..., None], out=block[..., 5 if shield is None else 6 :])
 
     def state(self, last_actions: np.ndarray, envs: Envs = ALL) -> np.ndarray:
         """``[copies, state_dim]`` float32; ``last_actions`` ``[copies, agents]`` (-1: none yet)."""
