@@ -56,7 +56,6 @@ class Observer:
         self.heal_width = min(nA, nE)
         self.shield_scale = np.where(b.shield_max > 0, b.shield_max, 1.0)
         self.cooldown_scale = np.where(b.healer, np.maximum(b.energy_max, 1e-9), b.cooldown_max)
-        self.size = np.array([spec.width, spec.height])
         self._probe_x, self._probe_y = DIRECTIONS[:, 0] * (MOVE_AMOUNT / 2), DIRECTIONS[:, 1] * (MOVE_AMOUNT / 2)
         # the pathable grid with a border of two closed cells (a probe reaches at most one unit past the map), flat
         border = 2
@@ -171,7 +170,7 @@ class Observer:
         alive = b.alive[envs]
         n = len(alive)
         hp, shield = self._health(envs)
-        rel = (b.pos[envs] - self.size / 2) / self.size  # [copy, unit, 2]
+        rel = (b.pos[envs] - b.size / 2) / b.size  # [copy, unit, 2]
         state = np.zeros((n, self.state_dim), np.float32)
         split = nA * self.nf_ally_state
         allies = state[:, :split].reshape(n, nA, self.nf_ally_state)
